@@ -17,6 +17,7 @@ from __future__ import annotations
 
 __all__ = [
     "ConvergenceError",
+    "InfeasibleError",
     "InputError",
     "ModelError",
     "ModelFileError",
@@ -67,6 +68,17 @@ class UnknownNameError(ModelError, LookupError):
 
 class ConvergenceError(RobodynError):
     """An iterative algorithm (IK, trim, QP) did not converge."""
+
+
+class InfeasibleError(RobodynError):
+    """An optimization problem (a QP, a priority level that must hold) has no feasible point.
+
+    ``level`` names the failing priority level where there is one.
+    """
+
+    def __init__(self, message: str, level: str | None = None):
+        super().__init__(message)
+        self.level = level
 
 
 class SingularityError(RobodynError):
