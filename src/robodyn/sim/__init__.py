@@ -24,6 +24,7 @@ from robodyn.sim.integrators import (
     step,
 )
 from robodyn.sim.loop import Sensor, simulate
+from robodyn.sim.mujoco_plant import MujocoPlant
 from robodyn.sim.robot import RobotSystem
 from robodyn.sim.system import (
     Controller,
@@ -44,6 +45,7 @@ __all__ = [
     "HardContacts",
     "Integrator",
     "JointPD",
+    "MujocoPlant",
     "Plane",
     "RobotSystem",
     "ScipyIVP",
