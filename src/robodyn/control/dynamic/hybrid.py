@@ -37,10 +37,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn.control.dynamic import _kernels as _k
 from robodyn.control.dynamic.impedance import _fixed_base, _gain
-from robodyn.control.dynamic.inverse_dynamics import pose_error
 from robodyn.dynamics import mass_matrix, nonlinear_effects
-from robodyn.errors import InputError
+from robodyn.errors import InputError, SingularityError
 from robodyn.kinematics import frame_acceleration_bias, frame_jacobian, frame_pose
 
 __all__ = ["HybridForceMotionControl"]
@@ -115,6 +115,7 @@ class HybridForceMotionControl:
             raise InputError(f"force_gain must be non-negative, got {force_gain!r}")
         self.force_sensor = force_sensor
         self.damping = float(damping)
+        self._zero_n = np.zeros(self.n)
         self.rate = rate
         self.reset()
 
@@ -136,17 +137,9 @@ class HybridForceMotionControl:
         t = self._t if t is None else float(t)
         m = self.model_hat
         J = frame_jacobian(m, q, self.frame)
-        M = mass_matrix(m, q)
-        X = np.linalg.solve(M, J.T)                                  # M⁻¹ Jᵀ
-        A = J @ X + self.damping**2 * np.eye(6)
-        try:
-            Lam = np.linalg.inv(A)
-        except np.linalg.LinAlgError as exc:
-            raise InputError("Λ is singular at this configuration; pass damping > 0") from exc
-        mu_p = Lam @ (X.T @ nonlinear_effects(m, q, v)
-                      - frame_acceleration_bias(m, q, v, self.frame))
         T_ref, w_ref, a_ref = self._ref(t)
-        e = pose_error(T_ref, frame_pose(self.model, q, self.frame))
+        e = np.empty(6)
+        _k.pose_error(T_ref, frame_pose(self.model, q, self.frame), e)
         wdot = a_ref + self.kd * (w_ref - J @ v) + self.kp * e
         F_cmd = self.F_des_world
         if F_measured is not None:
@@ -156,9 +149,15 @@ class HybridForceMotionControl:
             f_err = self.R.T @ (self.S_F @ df)
         else:
             f_err = np.full(6, np.nan)
-        tau = J.T @ (Lam @ (self.S_M @ wdot) + self.S_F @ F_cmd + mu_p)
+        # τ = Jᵀ (Λ S_M ẇ* + S_F F* + μ + p), μ + p = Λ (J M⁻¹ (b + g) − J̇ q̇): one compiled call
+        r = self.S_M @ wdot - frame_acceleration_bias(m, q, v, self.frame)
+        f_cmd = self.S_F @ F_cmd
+        tau = np.empty(self.n)
+        if _k.lambda_torque(mass_matrix(m, q), J, nonlinear_effects(m, q, v), r, self.damping,
+                            f_cmd, self._zero_n, False, tau):
+            raise SingularityError("Λ is singular at this configuration; pass damping > 0")
         self.signals = {"pose_error": self.R.T @ (self.S_M @ e), "force_error": f_err,
-                        "force_command": self.S_F @ F_cmd, "wdot_des": wdot}
+                        "force_command": f_cmd, "wdot_des": wdot}
         return tau
 
     def __call__(self, t: float, x) -> np.ndarray:

@@ -26,13 +26,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn.control.dynamic import _kernels as _k
 from robodyn.control.dynamic.impedance import _fixed_base, _gain
-from robodyn.control.kinematic import damped_pinv
 from robodyn.dynamics import mass_matrix, nonlinear_effects
+from robodyn.errors import InputError, SingularityError
 from robodyn.kinematics import frame_acceleration_bias, frame_jacobian, frame_pose
 from robodyn.spatial import rotation_error
 
 __all__ = ["JointInverseDynamics", "TaskSpaceInverseDynamics", "pose_error"]
+
+
+def _pose(T, name: str = "T_des") -> np.ndarray:
+    T = np.ascontiguousarray(T, dtype=float)
+    if T.shape != (4, 4) or not np.isfinite(T).all():
+        raise InputError(f"{name} must be a finite (4, 4) homogeneous transform, got shape "
+                         f"{T.shape}")
+    return T
 
 
 def pose_error(T_des, T) -> np.ndarray:
@@ -98,7 +107,7 @@ class TaskSpaceInverseDynamics:
         self.n = _fixed_base(model)
         self.model, self.frame = model, frame
         self.model_hat = model if model_estimate is None else model_estimate
-        self.T_des = np.asarray(T_des, dtype=float)
+        self.T_des = _pose(T_des)
         self.kp, self.kd = _gain(kp, 6, "kp"), _gain(kd, 6, "kd")
         self.damping, self.posture_kd = float(damping), float(posture_kd)
         self.rate = rate
@@ -109,16 +118,17 @@ class TaskSpaceInverseDynamics:
 
     def torque(self, q, v) -> np.ndarray:
         q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
-        m = self.model
+        m, mh = self.model, self.model_hat
         J = frame_jacobian(m, q, self.frame)
-        err = pose_error(self.T_des, frame_pose(m, q, self.frame))
-        wdot = self.kp * err - self.kd * (J @ v)
-        Jp = damped_pinv(J, self.damping)
-        qdd = Jp @ (wdot - frame_acceleration_bias(m, q, v, self.frame))
-        if self.posture_kd:
-            qdd = qdd - (np.eye(self.n) - Jp @ J) @ (self.posture_kd * v)
+        err = np.empty(6)
+        _k.pose_error(self.T_des, frame_pose(m, q, self.frame), err)
+        r = self.kp * err - self.kd * (J @ v) - frame_acceleration_bias(m, q, v, self.frame)
+        tau = np.empty(self.n)
+        if _k.pinv_torque(mass_matrix(mh, q), J, nonlinear_effects(mh, q, v), r, v,
+                          self.damping, self.posture_kd, tau):
+            raise SingularityError("J Jᵀ is singular at this configuration; pass damping > 0")
         self.signals = {"pose_error": err}
-        return mass_matrix(self.model_hat, q) @ qdd + nonlinear_effects(self.model_hat, q, v)
+        return tau
 
     def __call__(self, t: float, x) -> np.ndarray:
         x = np.asarray(x, dtype=float)

@@ -27,11 +27,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn.control.dynamic import _kernels as _k
 from robodyn.control.dynamic.impedance import _fixed_base, _gain
-from robodyn.control.dynamic.inverse_dynamics import pose_error
+from robodyn.control.dynamic.inverse_dynamics import _pose
 from robodyn.dynamics import mass_matrix, nonlinear_effects
 from robodyn.dynamics.operational_space import dynamically_consistent_inverse
-from robodyn.errors import InputError
+from robodyn.errors import InputError, SingularityError
 from robodyn.kinematics import frame_acceleration_bias, frame_jacobian, frame_pose
 
 __all__ = ["OperationalSpaceControl", "dynamic_nullspace"]
@@ -73,8 +74,9 @@ class OperationalSpaceControl:
             raise InputError(f"rows must be one of {', '.join(_ROWS)}, got {rows!r}")
         self.model, self.frame, self.rows = model, frame, rows
         self.model_hat = model if model_estimate is None else model_estimate
-        self.T_des = np.asarray(T_des, dtype=float)
+        self.T_des = _pose(T_des)
         k = 6 if rows == "pose" else 3
+        self._zero = np.zeros(k)
         self.kp, self.kd = _gain(kp, k, "kp"), _gain(kd, k, "kd")
         self.q_posture = None if q_posture is None else np.asarray(q_posture, dtype=float)
         self.kp_posture, self.kd_posture = _gain(kp_posture, n, "kp_posture"), \
@@ -89,24 +91,23 @@ class OperationalSpaceControl:
     def torque(self, q, v) -> np.ndarray:
         q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
         m, sl = self.model_hat, _ROWS[self.rows]
-        J = frame_jacobian(m, q, self.frame)[sl]
-        M = mass_matrix(m, q)
-        X = np.linalg.solve(M, J.T)                                  # M⁻¹ Jᵀ
-        A = J @ X + self.damping**2 * np.eye(J.shape[0])             # J M⁻¹ Jᵀ (+ λ² I)
-        Lam = np.linalg.inv(A)
-        # μ + p = Λ (J M⁻¹ (b + g) − J̇ q̇), as in operational_space_dynamics (numpy only:
-        # scipy's small triangular solves are slow under BLAS thread oversubscription)
-        mu_p = Lam @ (X.T @ nonlinear_effects(m, q, v)
-                      - frame_acceleration_bias(m, q, v, self.frame)[sl])
-        e = pose_error(self.T_des, frame_pose(self.model, q, self.frame))[_ROWS[self.rows]]
+        J = np.ascontiguousarray(frame_jacobian(m, q, self.frame)[sl])
+        err = np.empty(6)
+        _k.pose_error(self.T_des, frame_pose(self.model, q, self.frame), err)
+        e = err[sl]
         wdot = self.kp * e - self.kd * (J @ v)
-        tau = J.T @ (Lam @ wdot + mu_p)
+        # τ = Jᵀ (Λ ẇ* + μ + p) + Nᵀ τ0 with μ + p = Λ (J M⁻¹ (b + g) − J̇ q̇), in one
+        # compiled call (small numpy/scipy solves cost more than the whole tick)
+        r = wdot - frame_acceleration_bias(m, q, v, self.frame)[sl]
+        null = J.shape[0] < self.n
         tau0 = -self.kd_posture * v
-        if self.q_posture is not None:
+        if null and self.q_posture is not None:
             tau0 = tau0 + self.kp_posture * (self.q_posture - q)
-        if J.shape[0] < self.n:
-            N = np.eye(self.n) - X @ Lam @ J                         # I − J̄ J
-            tau = tau + N.T @ tau0
+        tau = np.empty(self.n)
+        if _k.lambda_torque(mass_matrix(m, q), J, nonlinear_effects(m, q, v), r, self.damping,
+                            self._zero, tau0, null, tau):
+            raise SingularityError("Λ = (J M⁻¹ Jᵀ)⁻¹ is singular at this configuration (the "
+                                   "task Jacobian lost rank); pass damping > 0")
         self.signals = {"task_error": e, "wdot_des": wdot}
         return tau
 
