@@ -31,3 +31,7 @@ from robodyn.model.mjcf import from_mjmodel, load_mjcf
 from robodyn.model.urdf import load_urdf
 
 __all__ += ["from_axis_offsets", "from_dh", "from_mjmodel", "load", "load_mjcf", "load_urdf"]
+
+from robodyn.model.perturb import perturb_inertias, random_inertia_error  # noqa: E402
+
+__all__ += ["perturb_inertias", "random_inertia_error"]
