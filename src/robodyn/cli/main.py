@@ -21,6 +21,12 @@ EPILOG = """examples:
   robodyn ik irb120 --xyz "0.45 0.15 0.4" --rpy "0 1.5708 0"
   robodyn trim techpod --airspeed 13 --turn-radius 80
   robodyn modes techpod --airspeed 13
+  robodyn simulate --list           the simulation scenarios
+  robodyn simulate pendulum --duration 3 --out sim/
+  robodyn simulate hexacopter-step --out sim/ --view   also sim/hexacopter-step.html (3D)
+  robodyn simulate irb120-wall --serve 8080            replay in a live browser viewer
+  robodyn bench --quick             robodyn vs the installed peers, as time ratios
+  robodyn bench --only dynamics
 """
 
 
@@ -35,11 +41,13 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--debug", action="store_true", help="show full tracebacks on errors")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
-    from robodyn.cli import info, tools, tour
+    from robodyn.cli import bench, info, simulate, tools, tour
 
     tour.add_parser(sub)
     info.add_parser(sub)
     tools.add_parsers(sub)
+    simulate.add_parser(sub)
+    bench.add_parser(sub)
     return p
 
 
