@@ -239,7 +239,8 @@ def exercise3(variant: str = "circle", duration: float = 3.0, *, radius: float =
               dt: float = 1e-3, progress: bool = False, solver: str = "daqp") -> LeggedRun:
     """Exercise 3's whole-body controllers on the planar legged robot (see the module doc).
 
-    Tasks in order: equations of motion with |τ| ≤ 50 N m and friction cones μ = 0.5;
+    Tasks in order: equations of motion with |τ| ≤ 50 N m and friction cones μ = 0.5
+    (planned with 0.9 μ, a reserve for the forces' drift between ticks);
     feet static; base motion (PD in task space); hand pose (or, for "wall", hand
     height and a hand force of 0.7 N on the wall); nominal posture; minimal torque;
     minimal contact force. Hard contacts with Baumgarte (10, 2√10), dt = 1 ms,
@@ -267,7 +268,9 @@ def exercise3(variant: str = "circle", duration: float = 3.0, *, radius: float =
     # the wall variant leaves the arm free (damped only) in the force direction
     kp_arm = 0.0 if variant == "wall" else 20.0
     posture = PostureTask(q0, joints=act, kp=[20.0] * 4 + [kp_arm] * 3, kd=2 * math.sqrt(20.0))
-    contacts = [Contact(f, axes="xz", mu=mu) for f in _EX3_FEET]
+    # the plan keeps a 10 % friction reserve: between 400 Hz ticks the simulated forces
+    # drift from the planned ones, and the true cone (μ = 0.5) must still hold
+    contacts = [Contact(f, axes="xz", mu=0.9 * mu) for f in _EX3_FEET]
     hard = [EquationsOfMotion(), FrictionCones(), TorqueLimits(50.0)]
     wall_x = 0.8
     if variant == "wall":
