@@ -304,10 +304,12 @@ class HierarchicalQP:
                          nullspace_dim=nullspace_dim, qp_calls=qp_calls)
 
     def _level_qp(self, L, M, r0, N, x, Ck, uk):
-        """The level's QP over (w, z): H = blockdiag(I, MᵀM + εI), f = (0, −Mᵀ r0)."""
+        """The level's QP over (w, z): H = blockdiag(I, MᵀM + εI), f = (0, −Mᵀ r0), ε the
+        regularization (DAQP; the others take the singular H as it is)."""
         r = N.shape[1]
         H = M.T @ M
-        H.flat[:: r + 1] += self.regularization * max(1.0, L.scale**2)
+        if self.solver == "daqp":  # quadprog and ProxQP handle the singular H themselves
+            H.flat[:: r + 1] += self.regularization * max(1.0, L.scale**2)
         f = -(M.T @ r0)
         G = np.concatenate((L.C @ N, Ck @ N))
         h = np.concatenate((L.d - L.C @ x, uk - Ck @ x))

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
+import scipy.linalg
 from numpy.typing import ArrayLike
 
 from robodyn.errors import (
@@ -139,6 +140,8 @@ def solve_qp(
     if not np.allclose(H, H.T, rtol=1e-10, atol=1e-12 * max(1.0, np.abs(H).max(initial=0.0))):
         raise InputError("H must be symmetric")
     H = 0.5 * (H + H.T)
+    if n and np.linalg.eigvalsh(H)[0] < -1e-10 * max(1.0, np.abs(H).max()):
+        raise InputError(f"H must be positive semi-definite (solver {solver})")
     x, iterations = _SOLVE[solver](H, f, A_eq, b_eq, G, h)
     if x.shape != (n,) or not np.isfinite(x).all():
         raise ConvergenceError(f"{solver} returned a non-finite or misshaped x")
@@ -181,6 +184,9 @@ def _daqp(H, f, A_eq, b_eq, G, h):
     sense = np.zeros(m + p, dtype=np.int32)
     sense[:m] = 5
     x, _, flag, info = daqp.solve(np.ascontiguousarray(H), f, A, bu, bl, sense)
+    if flag == -6 and m:  # dependent equality rows: infeasible, or drop the redundant ones
+        keep = _independent_rows(A_eq, b_eq)
+        return _daqp(H, f, A_eq[keep], b_eq[keep], G, h)
     if flag == -1:
         raise InfeasibleError("daqp: the QP's constraints are infeasible")
     if flag == -3:
@@ -190,6 +196,16 @@ def _daqp(H, f, A_eq, b_eq, G, h):
     return np.asarray(x, dtype=float), int(info["iterations"])
 
 
+def _independent_rows(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Indices of independent rows of A x = b; InfeasibleError if the system is inconsistent."""
+    x, *_ = np.linalg.lstsq(A, b, rcond=None)
+    if np.abs(A @ x - b).max() > 1e-9 * (1.0 + np.abs(b).max()):
+        raise InfeasibleError("daqp: the equality constraints A_eq x = b_eq are inconsistent")
+    _, R, piv = scipy.linalg.qr(A.T, mode="economic", pivoting=True)
+    d = np.abs(R.diagonal())
+    return np.sort(piv[: np.count_nonzero(d > 1e-10 * max(1.0, d.max(initial=0.0)))])
+
+
 def _quadprog(H, f, A_eq, b_eq, G, h):
     import quadprog
 
@@ -197,31 +213,43 @@ def _quadprog(H, f, A_eq, b_eq, G, h):
     # quadprog: min ½xᵀGx − aᵀx s.t. Cᵀx ≥ b, the first meq rows as equalities
     C = np.concatenate((A_eq, -G)).T
     b = np.concatenate((b_eq, -h))
+    if C.shape[1] == 0:  # quadprog needs at least one row: 0 ≥ −1
+        C, b = np.zeros((n, 1)), -np.ones(1)
     scale = max(1.0, np.abs(H).max(initial=0.0))
-    for eps in (0.0, 1e-12 * scale, 1e-9 * scale):
+    # (nearly) singular H: proximal-point iterations, exact at convergence
+    rho = 1e-4 * scale if np.linalg.eigvalsh(H)[0] < 1e-8 * scale else 0.0
+    Hr = H + rho * np.eye(n)
+    x, iterations = np.zeros(n), 0
+    for _ in range(200 if rho else 1):
         try:
-            out = quadprog.solve_qp(H + eps * np.eye(n), -f, C, b, A_eq.shape[0])
-            return np.asarray(out[0], dtype=float), int(out[3][0])
+            out = quadprog.solve_qp(Hr, -(f - rho * x), C, b, A_eq.shape[0])
         except ValueError as e:
             msg = str(e)
             if "inconsistent" in msg:
                 raise InfeasibleError(
                     f"quadprog: the QP's constraints are infeasible ({msg})") from e
-            if "positive definite" not in msg:
-                raise ConvergenceError(f"quadprog failed: {msg}") from e
-    raise ConvergenceError("quadprog failed: H is not positive semi-definite")
+            raise ConvergenceError(f"quadprog failed: {msg}") from e
+        step = np.abs(out[0] - x).max()
+        x, iterations = np.asarray(out[0], dtype=float), iterations + int(out[3][0])
+        if not rho or step <= 1e-11 * (1.0 + np.abs(x).max()):
+            break
+    else:
+        raise ConvergenceError("quadprog: proximal iterations did not converge (unbounded QP?)")
+    return x, iterations
 
 
 def _proxqp(H, f, A_eq, b_eq, G, h):
     from proxsuite import proxqp
 
     p = G.shape[0]
-    r = proxqp.dense.solve(
-        H, f, A_eq, b_eq, G, np.full(p, -1e20), h, eps_abs=1e-9, max_iter=10_000
-    )
+    for pre in (True, False):  # the preconditioner sometimes misleads it into "infeasible"
+        r = proxqp.dense.solve(H, f, A_eq, b_eq, G, np.full(p, -1e20), h, eps_abs=1e-9,
+                               max_iter=10_000, compute_preconditioner=pre)
+        if r.info.status == proxqp.PROXQP_SOLVED:
+            break
     status = r.info.status
     if status == proxqp.PROXQP_PRIMAL_INFEASIBLE:
-        raise InfeasibleError("proxqp: the QP's constraints are infeasible")
+        raise InfeasibleError("proxqp: the QP's constraints are infeasible (proxqp's verdict)")
     if status == proxqp.PROXQP_DUAL_INFEASIBLE:
         raise ConvergenceError("proxqp: the QP is unbounded below (dual infeasible)")
     if status != proxqp.PROXQP_SOLVED:
