@@ -50,6 +50,8 @@ CHAPTERS: tuple[Chapter, ...] = (
     Chapter("dynamics", "IRB 120 dynamics by every route, energy (exercise 2a)", "dynamics"),
     Chapter("control", "IRB 120 model-based control: PD+g, inverse dynamics, hybrid force (2b)",
             "control"),
+    Chapter("legged", "Legged robots: whole-body control as a hierarchical QP (exercise 3, ANYmal)",
+            "legged"),
     Chapter("rotorcraft", "Hexacopter: hover, allocation, cascade, geometric control (exercise 4)",
             "rotorcraft"),
     Chapter("fixedwing", "Techpod fixed-wing UAV: trim, modes, autopilot (exercise 5)",

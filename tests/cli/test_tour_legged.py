@@ -1,0 +1,29 @@
+"""The legged chapter of ``robodyn tour``: exercise 3 and ANYmal via the CLI, physical numbers."""
+
+from __future__ import annotations
+
+from _tour_helpers import summary_rows
+
+from robodyn.cli.main import main
+from robodyn.cli.tour import CHAPTERS
+
+
+def test_legged_chapter_follows_arm_control():
+    names = [c.name for c in CHAPTERS]
+    assert names.index("legged") == names.index("control") + 1
+
+
+def test_tour_legged_numbers(tmp_path, capsys):
+    assert main(["tour", "--chapter", "legged", "--quick", "--out", str(tmp_path)]) == 0
+    rows = {k: float(v) for k, v in summary_rows(capsys.readouterr().out).items()}
+    assert rows["ex3 circle base error max [mm]"] < 3.0
+    assert rows["ex3 circle hand error max [mm]"] < 3.0
+    assert rows["ex3 cone margin min [N]"] > -1e-3
+    assert abs(rows["ex3 wall force [N]"] - 0.7) < 0.035           # within 5 %
+    assert rows["ANYmal circle base error max [mm]"] < 10.0
+    assert rows["ANYmal cone margin min [N]"] > -1e-3
+    assert 0.0 < rows["ANYmal torque ratio max"] <= 1.0
+    assert rows["ANYmal foot slip max [m/s]"] < 1e-3
+    for png in ("legged_exercise3.png", "legged_anymal.png"):
+        p = tmp_path / png
+        assert not p.exists() or p.stat().st_size > 1000
