@@ -203,3 +203,12 @@ def pinv_torque(M, J, h, r, v, damping, posture_kd, tau) -> int:
             s += M[i, j] * qdd[j]
         tau[i] = s
     return 0
+
+
+@njit(cache=True)
+def pd_torque(kp, kd, q_des, v_des, x, g, e, tau) -> None:
+    """e = q* − q, τ = K_p e + K_d (q̇* − q̇) + g for x = (q, v) (g = 0: no compensation)."""
+    n = kp.shape[0]
+    for i in range(n):
+        e[i] = q_des[i] - x[i]
+        tau[i] = kp[i] * e[i] + kd[i] * (v_des[i] - x[n + i]) + g[i]

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn.control.dynamic import _kernels as _k
 from robodyn.dynamics import gravity_forces
 from robodyn.errors import InputError
 
@@ -70,6 +71,7 @@ class JointImpedance:
         self.v_des = np.zeros(n) if v_des is None else \
             np.broadcast_to(np.asarray(v_des, dtype=float), (n,)).copy()
         self.gravity_compensation = bool(gravity_compensation)
+        self._zero = np.zeros(n)
         self.rate = rate
         self.reset()
 
@@ -78,14 +80,16 @@ class JointImpedance:
 
     def torque(self, q, v) -> np.ndarray:
         """The joint torques at (q, v)."""
-        q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
-        e = self.q_des - q
-        tau = self.kp * e + self.kd * (self.v_des - v)
-        if self.gravity_compensation:
-            tau = tau + gravity_forces(self.model_hat, q)
-        self.signals = {"q_error": e}
-        return tau
+        return self(0.0, np.concatenate([np.asarray(q, dtype=float).reshape(self.n),
+                                         np.asarray(v, dtype=float).reshape(self.n)]))
 
     def __call__(self, t: float, x) -> np.ndarray:
         x = np.asarray(x, dtype=float)
-        return self.torque(x[: self.n], x[self.n:])
+        if x.shape != (2 * self.n,):
+            raise InputError(f"x must have shape ({2 * self.n},) = (q, v), got {x.shape}")
+        g = gravity_forces(self.model_hat, x[: self.n]) if self.gravity_compensation \
+            else self._zero
+        e, tau = np.empty(self.n), np.empty(self.n)
+        _k.pd_torque(self.kp, self.kd, self.q_des, self.v_des, x, g, e, tau)
+        self.signals = {"q_error": e}
+        return tau
