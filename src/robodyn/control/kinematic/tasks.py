@@ -374,22 +374,42 @@ class PostureTask(Task):
         self.a_ref = None if acceleration is None else as_array(acceleration, "acceleration",
                                                                  (None,))
 
-    def _rows(self, model) -> np.ndarray:
+    def _prep(self, model):
+        """(rows (m,), J (m, nv), q indices of the rows or None if a row is a free joint's)."""
+        c = self.__dict__.get("_prep_cache")
+        if c is not None and c[0] is model:
+            return c[1]
         if self.joints is None:
-            return np.arange(model.nv)
-        return np.concatenate([np.arange(model.nv)[model.v_slice(j)] for j in self.joints])
+            rows = np.arange(model.nv)
+        else:
+            rows = np.concatenate([np.arange(model.nv)[model.v_slice(j)] for j in self.joints])
+        vq = {}
+        for b in model.bodies:
+            j = b.joint
+            if j.nq == 1 and j.nv == 1:
+                vq[model.v_slice(j.name).start] = model.q_slice(j.name).start
+        qidx = np.array([vq[r] for r in rows]) if all(r in vq for r in rows) else None
+        out = (rows, np.eye(model.nv)[rows], qidx)
+        self.__dict__["_prep_cache"] = (model, out)
+        return out
+
+    def _rows(self, model) -> np.ndarray:
+        return self._prep(model)[0]
 
     def error(self, model, q):
         from robodyn.model import difference
 
         target = model.neutral() if self.target is None else self.target
-        return difference(model, q, target)[self._rows(model)]
+        rows, _, qidx = self._prep(model)
+        if qidx is not None and np.shape(q) == (model.nq,) and target.shape == (model.nq,):
+            return target[qidx] - np.asarray(q, dtype=float)[qidx]
+        return difference(model, q, target)[rows]
 
     def jacobian(self, model, q):
-        return np.eye(model.nv)[self._rows(model)]
+        return self._prep(model)[1].copy()
 
     def bias(self, model, q, v):
-        return np.zeros(len(self._rows(model)))
+        return np.zeros(len(self._prep(model)[0]))
 
 
 class JointLimitTask(Task):

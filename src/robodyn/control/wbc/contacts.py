@@ -113,6 +113,15 @@ class Contact:
 
     def friction_rows(self) -> tuple[np.ndarray, np.ndarray]:
         """(G, h): G F ≤ h, the pyramid faces, the unilateral bound and f_max if finite."""
+        cached = self.__dict__.get("_rows_cache")
+        if cached is None:
+            cached = self._friction_rows()
+            for a in cached:
+                a.flags.writeable = False
+            object.__setattr__(self, "_rows_cache", cached)
+        return cached
+
+    def _friction_rows(self) -> tuple[np.ndarray, np.ndarray]:
         n, tangents = self._basis()
         rows, rhs = [], []
         if self.mu is not None and tangents:
