@@ -305,8 +305,18 @@ class HierarchicalQP:
 
     def _level_qp(self, L, M, r0, N, x, Ck, uk):
         """The level's QP over (w, z): H = blockdiag(I, MᵀM + εI), f = (0, −Mᵀ r0), ε the
-        regularization (DAQP; the others take the singular H as it is)."""
+        regularization (DAQP; the others take the singular H as it is).
+
+        A level of inequalities only first tries them as hard constraints, min ½‖z‖²: if
+        that is feasible, w = 0 is optimal and the slack variables are not needed."""
         r = N.shape[1]
+        if not L.A.shape[0] and self.solver == "daqp":
+            G = np.concatenate((L.C, Ck)) @ N
+            h = np.concatenate((L.d - L.C @ x, np.maximum(uk - Ck @ x, 0.0)))
+            z = self._daqp(np.eye(r), np.zeros(r), np.zeros((0, r)), np.zeros(0), G, h,
+                           L.name, infeasible_ok=True)
+            if z is not None and (G @ z - h <= 1e-9 * (1.0 + np.abs(h))).all():
+                return z
         H = M.T @ M
         if self.solver == "daqp":  # quadprog and ProxQP handle the singular H themselves
             H.flat[:: r + 1] += self.regularization * max(1.0, L.scale**2)
@@ -341,7 +351,7 @@ class HierarchicalQP:
             raise ConvergenceError(f"level {name!r}: {e}") from e
         return v[p:]
 
-    def _daqp(self, H, f, Cs, hs, G, h, name):
+    def _daqp(self, H, f, Cs, hs, G, h, name, infeasible_ok=False):
         import daqp
 
         p, r = Cs.shape[0], H.shape[0]
@@ -366,8 +376,10 @@ class HierarchicalQP:
         sense = np.zeros(p + m, dtype=np.int32)
         for settings in _DAQP_TRIES:  # a tighter primal_tol first; looser if that fails
             v, _, flag, _ = daqp.solve(Hf, ff, A, bu, bl, sense, **settings)
-            if flag in (1, 2):
+            if flag in (1, 2) or (infeasible_ok and flag == -1):
                 break
+        if infeasible_ok and flag == -1:
+            return None
         if flag not in (1, 2):
             raise ConvergenceError(
                 f"level {name!r}: daqp failed with exit flag {flag} "
