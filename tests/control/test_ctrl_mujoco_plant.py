@@ -193,7 +193,8 @@ def test_plant_rejects_bad_configuration(plant):
         plant.set_state(np.zeros(5))
     with pytest.raises(InputError, match="integrator"):
         MujocoPlant.panda(integrator="leapfrog")
+    urdf = rd.models.example_robot_data_dir() / "robots/panda_description/urdf/panda.urdf"
     with pytest.raises(UnknownNameError, match="different joints"):
-        MujocoPlant(rd.models.example_robot_data_dir()
-                    / "robots/panda_description/urdf/panda.urdf", rd.models.panda(),
-                    lock_joints=("panda_finger_joint1",))
+        MujocoPlant(urdf, rd.models.panda())                 # the fingers are not locked
+    with pytest.raises(UnknownNameError, match="lock_joints"):
+        MujocoPlant(urdf, rd.models.panda(), lock_joints=("panda_finger_joint3",))

@@ -59,7 +59,7 @@ def _mujoco():
 
 def stripped_urdf(path: str | os.PathLike, lock_joints: Sequence[str] = ()) -> str:
     """The URDF at ``path`` as a string for MuJoCo: no visual/collision geometry,
-    ``lock_joints`` made fixed (their ``<mimic>`` dropped), fixed links kept as
+    ``lock_joints`` made fixed (mimics on or of them dropped), fixed links kept as
     bodies (``<mujoco><compiler fusestatic="false"/>``).
 
     >>> from robodyn.model.robots import example_robot_data_dir
@@ -81,9 +81,11 @@ def stripped_urdf(path: str | os.PathLike, lock_joints: Sequence[str] = ()) -> s
     if missing:
         raise UnknownNameError(f"lock_joints {missing} are not joints of {os.fspath(path)!r}")
     for j in root.iter("joint"):
-        if j.get("name") in lock_joints:
+        locked = j.get("name") in lock_joints
+        if locked:
             j.set("type", "fixed")
-            for e in j.findall("mimic"):
+        for e in j.findall("mimic"):          # a mimic of (or on) a locked joint goes too
+            if locked or e.get("joint") in lock_joints:
                 j.remove(e)
     for e in root.findall("mujoco"):
         root.remove(e)
