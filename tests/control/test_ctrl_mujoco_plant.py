@@ -68,7 +68,7 @@ def test_pd_gravity_compensation_reaches_joint_target(plant):
 
 def test_pd_without_gravity_compensation_static_offset_matches_mujoco_gravity(plant):
     """Without ĝ the arm settles where K_p (q* − q) = g(q), g taken from MuJoCo's
-    qfrc_bias at the final state (rest): relative agreement 1e-3."""
+    qfrc_bias at the final state (rest): relative agreement 1e-6."""
     Mii = np.diag(rd.mass_matrix(plant.model, Q_TARGET))
     kp = 200.0 * Mii + 20.0
     kd = 25.0 * Mii
@@ -78,7 +78,7 @@ def test_pd_without_gravity_compensation_static_offset_matches_mujoco_gravity(pl
     assert np.abs(x[7:]).max() < 1e-5
     g_mj = plant.mj_data.qfrc_bias.copy()                   # = g at rest (v = 0)
     offset = Q_TARGET - x[:7]
-    np.testing.assert_allclose(kp * offset, g_mj, rtol=1e-3, atol=1e-3)
+    np.testing.assert_allclose(kp * offset, g_mj, rtol=1e-6, atol=1e-9)
     assert np.abs(offset).max() > 5e-3                      # there is a sag to predict
 
 
