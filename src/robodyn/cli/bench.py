@@ -84,9 +84,11 @@ def _panda_pin():
     import robodyn as rd
     from robodyn.model.robots import example_robot_data_dir
 
-    m = rd.models.panda(fingers=True)
+    m = rd.models.panda()                     # the fingers locked at 0, as below
     path = example_robot_data_dir() / "robots/panda_description/urdf/panda.urdf"
-    pm = pin.buildModelFromUrdf(str(path))
+    full = pin.buildModelFromUrdf(str(path))
+    ids = [full.getJointId(n) for n in ("panda_finger_joint1", "panda_finger_joint2")]
+    pm = pin.buildReducedModel(full, ids, pin.neutral(full))
     return m, pm, pm.createData()
 
 
@@ -136,17 +138,17 @@ def _dynamics(quick: bool) -> tuple[list, list[str]]:
     m, pm, pd = _panda_pin()
     rng = np.random.default_rng(2)
     q, v, a = (rng.uniform(-1, 1, m.nq) for _ in range(3))
-    tau = rd.rnea(m, q, v, a)
+    tau = rd.rnea(m, q, v, a, damping=False)   # Pinocchio's RNEA/ABA have no joint damping
     close = lambda x, y: np.allclose(x, y, atol=1e-8)  # noqa: E731
 
     def crba():
         M = pin.crba(pm, pd, q)
         return np.triu(M) + np.triu(M, 1).T
 
-    return [("pinocchio", "RNEA (Panda)", lambda: rd.rnea(m, q, v, a),
+    return [("pinocchio", "RNEA (Panda)", lambda: rd.rnea(m, q, v, a, damping=False),
              lambda: pin.rnea(pm, pd, q, v, a), close),
             ("pinocchio", "CRBA M(q) (Panda)", lambda: rd.mass_matrix(m, q), crba, close),
-            ("pinocchio", "ABA (Panda)", lambda: rd.aba(m, q, v, tau),
+            ("pinocchio", "ABA (Panda)", lambda: rd.aba(m, q, v, tau, damping=False),
              lambda: pin.aba(pm, pd, q, v, tau), close)], []
 
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import functools
 import os
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -200,6 +201,11 @@ def _rod(p0, p1, radius: float) -> tuple[np.ndarray, np.ndarray] | None:
     return v @ R.T + (np.asarray(p0) + np.asarray(p1)) / 2, f
 
 
+def _node(name: str) -> str:
+    """A scene-path-safe name: 'irb120 (course)' → 'irb120_course'."""
+    return re.sub(r"[^A-Za-z0-9_-]+", "_", str(name)).strip("_") or "robot"
+
+
 def _T(xyz=(0.0, 0.0, 0.0), R=None) -> np.ndarray:
     T = np.eye(4)
     T[:3, 3] = xyz
@@ -246,7 +252,7 @@ def robot_scene(model, contacts=None, visuals: bool = True, frames=None) -> Scen
     """
     from robodyn.kinematics import frame_pose
 
-    root = f"/{model.name or 'robot'}"
+    root = f"/{_node(model.name)}"
     node = {i: f"{root}/{b.name}" for i, b in enumerate(model.bodies)}
     node[-1] = f"{root}/world"
     shapes: list[Shape] = []
@@ -321,7 +327,7 @@ def robot_scene(model, contacts=None, visuals: bool = True, frames=None) -> Scen
                  arrow_fn=arrow_fn if contacts else None,
                  frames=list(frame_nodes.values()),
                  camera=((1.8 * lo_hi, 1.8 * lo_hi, 1.2 * lo_hi), (0.0, 0.0, 0.3 * lo_hi)),
-                 axes_length=0.25 * lo_hi, nx=None)
+                 axes_length=0.15 * lo_hi, nx=None)
 
 
 # -- vehicles ---------------------------------------------------------------------------------
@@ -334,7 +340,7 @@ def _quat_rotmat(xi) -> np.ndarray:
 def multicopter_scene(vehicle) -> Scene:
     """A multicopter (state (r, ξ_IB, v, ω), z up): arms, rotor discs, body, its trail."""
     p = vehicle.params
-    body = f"/{p.name}/body"
+    body = f"/{_node(p.name)}/body"
     arm = float(np.linalg.norm(p.rotor_positions, axis=1).max())
     shapes = [Shape(f"{body}/hub", body, np.eye(4), *_box((0.3 * arm, 0.3 * arm, 0.08 * arm)),
                     _BLUE, "box")]
@@ -367,7 +373,7 @@ def aircraft_scene(aircraft) -> Scene:
     from robodyn.fixedwing.eom import rotation_ned_body
 
     b, c = float(aircraft.span), float(aircraft.chord)
-    body = f"/{aircraft.name}/body"
+    body = f"/{_node(aircraft.name)}/body"
     L = 0.55 * b
     shapes = [
         Shape(f"{body}/fuselage", body, _T((-0.1 * L, 0, 0)), *_box((L, 0.08 * L, 0.08 * L)),

@@ -93,6 +93,16 @@ class Viewer:
                               faces=sh.faces.astype(np.uint32), color=sh.color,
                               position=tuple(p), wxyz=tuple(q), flat_shading=False)
 
+    def frame_states(self, xs) -> None:
+        """Point the (initial) camera at the box holding the scene over the states xs."""
+        xs = np.asarray(xs, dtype=float)
+        pick = xs[np.unique(np.linspace(0, len(xs) - 1, min(len(xs), 20)).astype(int))]
+        lo, hi = zip(*(self.scene.bounds(x) for x in pick))
+        lo, hi = np.min(lo, axis=0), np.max(hi, axis=0)
+        c, size = (lo + hi) / 2, max(float(np.max(hi - lo)), 0.2)
+        self.server.initial_camera.look_at = tuple(c)
+        self.server.initial_camera.position = tuple(c + size * np.array([1.1, 1.1, 0.8]))
+
     def update(self, x, t: float | None = None) -> None:
         """Move the bodies to state x (and the force arrows, and the trail)."""
         with self.server.atomic():
@@ -109,9 +119,9 @@ class Viewer:
                 if len(a):
                     self._arrows = self.server.scene.add_arrows(
                         "/forces", points=a.astype(np.float32), colors=_FORCE,
-                        shaft_radius=0.2 * self.scene.axes_length * 0.05,
-                        head_radius=0.5 * self.scene.axes_length * 0.05 * 2,
-                        head_length=0.1 * self.scene.axes_length)
+                        shaft_radius=0.05 * self.scene.axes_length,
+                        head_radius=0.12 * self.scene.axes_length,
+                        head_length=0.25 * self.scene.axes_length)
             if self._trail_on and self.scene.trail_fn is not None:
                 self._trail.append(self.scene.trail([x])[0])
                 if len(self._trail) >= 2:
@@ -120,7 +130,7 @@ class Viewer:
                     if self._trail_handle is not None:
                         self._trail_handle.remove()
                     self._trail_handle = self.server.scene.add_line_segments(
-                        "/trail", points=seg, colors=(40, 40, 40), line_width=2.0)
+                        "/trail", points=seg, colors=(40, 40, 40))
 
     def play(self, trajectory, speed: float = 1.0, fps: float = 30.0, serializer=None,
              max_frames: int | None = None) -> int:
@@ -223,6 +233,7 @@ def export_html(thing, trajectory, path: str | os.PathLike, fps: float = 25.0,
         raise InputError("export_html needs a trajectory with at least one sample")
     v = Viewer(thing, port=0)
     try:
+        v.frame_states(trajectory.x)
         v.update(trajectory.x[0])
         ser = v.server.get_scene_serializer()
         v.play(trajectory, speed=speed, fps=fps, serializer=ser, max_frames=max_frames)
