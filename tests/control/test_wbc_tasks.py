@@ -146,7 +146,7 @@ def test_standing_carries_the_weight_and_reproduces_its_plan(anymal):
     # the base task is met exactly (it is feasible), forces inside the cones
     J = rd.frame_jacobian(m, q, "base")
     r = base.acceleration(m, q, u)
-    assert np.abs(J @ sol.udot - r.b).max() < 1e-6
+    assert np.abs(J @ sol.udot - r.b).max() < 1e-8
     for i, f in enumerate(FEET):
         assert wbc.Contact(f, mu=0.6).margin(sol.forces[i]) > -1e-9
     assert ctrl.signals["planned_forces"].shape == (12,)

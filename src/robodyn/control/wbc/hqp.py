@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.linalg import lapack
+from scipy.linalg import lapack, lstsq
 
 from robodyn.control.wbc.qp import _DAQP_STATUS, _SOLVE, check_solver
 from robodyn.errors import (
@@ -276,6 +276,8 @@ class HierarchicalQP:
                         if M is None:
                             M, r0 = np.zeros((0, r)), np.zeros(0)
                         z = self._level_qp(L, M, r0, N, x, Ck, uk)
+                        if p == 0 and M.shape[0] and self.solver == "daqp":
+                            z = _refine(M, r0, z, Ck @ N, uk - Ck @ x, ftol)
                         x_new = x + N @ z
                         used_qp = True
                         qp_calls += 1
@@ -375,9 +377,11 @@ class HierarchicalQP:
         bl[p:] = -_INF
         sense = np.zeros(p + m, dtype=np.int32)
         for settings in _DAQP_TRIES:  # a tighter primal_tol first; looser if that fails
-            v, _, flag, _ = daqp.solve(Hf, ff, A, bu, bl, sense, **settings)
+            v, _, flag, info = daqp.solve(Hf, ff, A, bu, bl, sense, **settings)
             if flag in (1, 2) or (infeasible_ok and flag == -1):
                 break
+        if flag in (1, 2):
+            v = _polish(Hf, ff, A, bu, bl, np.asarray(v), np.asarray(info["lam"]), p)
         if infeasible_ok and flag == -1:
             return None
         if flag not in (1, 2):
@@ -411,6 +415,63 @@ class HierarchicalQP:
         else:
             slack, active = 0.0, 0
         return LevelReport(L.name, residual, slack, rank, skipped, active, feasible, used_qp)
+
+
+def _refine(M, r0, z, G, h, ftol):
+    """Least-squares refinement of a level's QP answer on its active set: the QP works on the
+    normal equations (MᵀM), whose answer is accurate only to ~√eps in the task residual;
+    with the active kept rows G_a z = h_a held exactly, min ‖M z − r0‖ is solved in
+    least-squares form (z = z_a + Z y, Z a basis of null(G_a)). Kept when feasible and no
+    worse."""
+    g = G @ z - h
+    act = g >= -1e-7 * (1.0 + np.abs(h))
+    Ga, ha = G[act], h[act]
+    if Ga.shape[0]:
+        U, sv, Vt = np.linalg.svd(Ga)
+        k = int((sv > 1e-10 * max(1.0, sv[0] if sv.size else 0.0)).sum())
+        za = Vt[:k].T @ ((U[:, :k].T @ ha) / sv[:k])
+        Z = Vt[k:].T
+    else:
+        za, Z = np.zeros_like(z), np.eye(z.shape[0])
+    if Z.shape[1]:
+        y = lstsq(M @ Z, r0 - M @ za, lapack_driver="gelsy", check_finite=False)[0]
+        zr = za + Z @ y
+    else:
+        zr = za
+    if (G @ zr - h <= ftol * (1.0 + np.abs(h))).all() and \
+            np.linalg.norm(M @ zr - r0) <= np.linalg.norm(M @ z - r0) + 1e-12:
+        return zr
+    return z
+
+
+def _polish(H, f, A, bu, bl, v, lam, nb):
+    """Refine DAQP's proximal-point answer on its own active set: the equality-constrained
+    QP  min ½vᵀHv + fᵀv  s.t. (active rows at their bounds), solved exactly by least squares
+    on the KKT system. Kept only when it is feasible and no worse (DAQP's proximal
+    iterations stop at ~1e-6 accuracy, which would leak into strict priorities)."""
+    act = np.flatnonzero(lam != 0.0)
+    n = v.shape[0]
+    rows = np.zeros((act.size, n))
+    rhs = np.empty(act.size)
+    for k, i in enumerate(act):
+        if i < nb:
+            rows[k, i] = 1.0
+        else:
+            rows[k] = A[i - nb]
+        rhs[k] = bu[i] if lam[i] > 0 else bl[i]
+    K = np.zeros((n + act.size, n + act.size))
+    K[:n, :n] = H
+    K[:n, n:] = rows.T
+    K[n:, :n] = rows
+    sol = lstsq(K, np.concatenate((-f, rhs)), lapack_driver="gelsy", check_finite=False)[0]
+    vp = sol[:n]
+    full = np.concatenate((vp[:nb], A @ vp))
+    scale = 1.0 + np.abs(bu[np.abs(bu) < _INF]).max(initial=0.0)
+    tol = 1e-9 * scale
+    if (np.all(full <= bu + tol) and np.all(full >= bl - tol)
+            and 0.5 * vp @ H @ vp + f @ vp <= 0.5 * v @ H @ v + f @ v + 1e-12 * scale):
+        return vp
+    return v
 
 
 def solve_hierarchy(
