@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.linalg import lapack, lstsq
+from scipy.linalg import lapack
 
 from robodyn.control.wbc.qp import _DAQP_STATUS, _SOLVE, check_solver
 from robodyn.errors import (
@@ -377,11 +377,9 @@ class HierarchicalQP:
         bl[p:] = -_INF
         sense = np.zeros(p + m, dtype=np.int32)
         for settings in _DAQP_TRIES:  # a tighter primal_tol first; looser if that fails
-            v, _, flag, info = daqp.solve(Hf, ff, A, bu, bl, sense, **settings)
+            v, _, flag, _ = daqp.solve(Hf, ff, A, bu, bl, sense, **settings)
             if flag in (1, 2) or (infeasible_ok and flag == -1):
                 break
-        if flag in (1, 2):
-            v = _polish(Hf, ff, A, bu, bl, np.asarray(v), np.asarray(info["lam"]), p)
         if infeasible_ok and flag == -1:
             return None
         if flag not in (1, 2):
@@ -434,7 +432,7 @@ def _refine(M, r0, z, G, h, ftol):
     else:
         za, Z = np.zeros_like(z), np.eye(z.shape[0])
     if Z.shape[1]:
-        y = lstsq(M @ Z, r0 - M @ za, lapack_driver="gelsy", check_finite=False)[0]
+        y = np.linalg.lstsq(M @ Z, r0 - M @ za, rcond=None)[0]
         zr = za + Z @ y
     else:
         zr = za
@@ -442,36 +440,6 @@ def _refine(M, r0, z, G, h, ftol):
             np.linalg.norm(M @ zr - r0) <= np.linalg.norm(M @ z - r0) + 1e-12:
         return zr
     return z
-
-
-def _polish(H, f, A, bu, bl, v, lam, nb):
-    """Refine DAQP's proximal-point answer on its own active set: the equality-constrained
-    QP  min ½vᵀHv + fᵀv  s.t. (active rows at their bounds), solved exactly by least squares
-    on the KKT system. Kept only when it is feasible and no worse (DAQP's proximal
-    iterations stop at ~1e-6 accuracy, which would leak into strict priorities)."""
-    act = np.flatnonzero(lam != 0.0)
-    n = v.shape[0]
-    rows = np.zeros((act.size, n))
-    rhs = np.empty(act.size)
-    for k, i in enumerate(act):
-        if i < nb:
-            rows[k, i] = 1.0
-        else:
-            rows[k] = A[i - nb]
-        rhs[k] = bu[i] if lam[i] > 0 else bl[i]
-    K = np.zeros((n + act.size, n + act.size))
-    K[:n, :n] = H
-    K[:n, n:] = rows.T
-    K[n:, :n] = rows
-    sol = lstsq(K, np.concatenate((-f, rhs)), lapack_driver="gelsy", check_finite=False)[0]
-    vp = sol[:n]
-    full = np.concatenate((vp[:nb], A @ vp))
-    scale = 1.0 + np.abs(bu[np.abs(bu) < _INF]).max(initial=0.0)
-    tol = 1e-9 * scale
-    if (np.all(full <= bu + tol) and np.all(full >= bl - tol)
-            and 0.5 * vp @ H @ vp + f @ vp <= 0.5 * v @ H @ v + f @ v + 1e-12 * scale):
-        return vp
-    return v
 
 
 def solve_hierarchy(
