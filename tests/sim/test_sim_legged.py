@@ -52,6 +52,16 @@ def test_anymal_three_legs_lifts_and_puts_down_a_foot():
     assert three.sum() > 500
 
 
+def test_anymal_crawls_forward():
+    run = legged.anymal("walk", duration=6.4)          # one gait cycle: four steps
+    _common(run)
+    assert run.metrics["steps"] == 4
+    assert run.metrics["distance"] > 0.07              # m: one 8 cm stride, in four steps
+    assert run.metrics["base_error_max"] < 0.01
+    ev = [e[1] for e in run.system.hard.events]
+    assert ev.count("touchdown") >= 4 and run.trajectory.signals["contact_active"][-1].all()
+
+
 def test_exercise3_base_circle_and_hand_pose():
     run = legged.exercise3("circle", duration=1.5)
     _common(run)

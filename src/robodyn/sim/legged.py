@@ -7,8 +7,9 @@ figures that say whether it worked):
   hierarchical QP (equations of motion, fixed feet, friction cones μ, torque limits;
   base pose; posture; minimal torque and force), tracking a base ``motion``:
   "stand", "height" (a 5 cm height and ±0.1 rad roll/pitch/yaw wave), "circle"
-  (a horizontal base circle of 5 cm), or "three-legs" (shift the base over three
-  feet, lift the fourth 10 cm and put it back down);
+  (a horizontal base circle of 5 cm), "three-legs" (shift the base over three
+  feet, lift the fourth 10 cm and put it back down) or "walk" (a statically stable
+  crawl, :class:`~robodyn.sim.legged_gait.CrawlGait`: 8 cm strides, one leg at a time);
 - :func:`exercise3`: the planar quadruped with an arm of exercise 3
   (``../shared/course/exercises.md``): "circle" (the base follows a circle of
   0.15 m at 1 Hz in x–z, the hand holds its pose) or "wall" (the hand pushes the
@@ -45,6 +46,7 @@ from robodyn.errors import InputError
 from robodyn.kinematics.forward import frame_pose
 from robodyn.kinematics.jacobians import frame_jacobian
 from robodyn.sim.contacts import HardContacts, Plane, SoftContact
+from robodyn.sim.legged_gait import CrawlGait
 from robodyn.sim.loop import simulate
 from robodyn.sim.robot import RobotSystem
 from robodyn.sim.trajectory import Trajectory
@@ -52,7 +54,7 @@ from robodyn.sim.trajectory import Trajectory
 __all__ = ["ANYMAL_FEET", "LeggedRun", "anymal", "anymal_standing", "exercise3"]
 
 ANYMAL_FEET = ("LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT")
-_ANYMAL_MOTIONS = ("stand", "height", "circle", "three-legs")
+_ANYMAL_MOTIONS = ("stand", "height", "circle", "three-legs", "walk")
 
 
 @dataclass
@@ -188,6 +190,11 @@ def anymal(motion: str = "circle", duration: float = 3.0, *, rate: float = 400.0
                          [0, 0, dz * ddp * k * k])
 
     swing.weight = np.zeros(1)
+    gait = None
+    if motion == "walk":
+        gait = CrawlGait(m, q0, ANYMAL_FEET, base, swing)
+        reference = gait
+        base_ref = gait.base_reference
     ctrl = WholeBodyController(m, contacts, hierarchy, rate=rate, reference=reference,
                                solver=solver)
     hc = HardContacts(ANYMAL_FEET, initially_active=ANYMAL_FEET)
@@ -195,6 +202,9 @@ def anymal(motion: str = "circle", duration: float = 3.0, *, rate: float = 400.0
     tr = simulate(sys, sys.state(q0), duration, dt, ctrl, progress=progress)
     ref = np.array([base_ref(t)[0] for t in tr.t])
     metrics = _metrics(m, tr, ANYMAL_FEET, mu, ctrl, ref, "base", settle=0.0)
+    if gait is not None:
+        metrics["distance"] = float(frame_pose(m, tr.x[-1, : m.nq], "base")[0, 3] - T0[0, 3])
+        metrics["steps"] = float(sum(1 for e in gait.history if e[1] == "touchdown"))
     if motion == "three-legs":
         z = np.array([frame_pose(m, x[: m.nq], "RH_FOOT")[2, 3] for x in tr.x])
         metrics["lift"] = float(z.max() - feet0["RH_FOOT"][2])

@@ -43,7 +43,7 @@ def run(ctx) -> list[tuple[str, str]]:
     # -- ANYmal C ----------------------------------------------------------------------
     ctx.echo("\n  ANYmal C (example-robot-data), μ = 0.6, torque limits from the URDF")
     runs = {}
-    for motion, d in (("height", 2.0), ("circle", 2.0), ("three-legs", 3.0)):
+    for motion, d in (("height", 2.0), ("circle", 2.0), ("three-legs", 3.0), ("walk", 6.4)):
         if ctx.quick and motion != "circle":
             continue
         d = 1.0 if ctx.quick else d
@@ -55,6 +55,11 @@ def run(ctx) -> list[tuple[str, str]]:
         ev = ", ".join(f"{e[1]} {e[2]} at {e[0]:.3f} s" for e in r.system.hard.events[-2:])
         ctx.echo(f"      lifted RH_FOOT by {r.metrics['lift'] * 100:.1f} cm on three legs; {ev}")
         numbers.append(("ANYmal three-legs lift [cm]", f"{r.metrics['lift'] * 100:.2f}"))
+    if "walk" in runs:
+        w = runs["walk"]
+        ctx.echo(f"      crawled {w.metrics['distance'] * 100:.1f} cm forward in "
+                 f"{w.metrics['steps']:.0f} steps (one leg at a time, 8 cm strides)")
+        numbers.append(("ANYmal walk distance [cm]", f"{w.metrics['distance'] * 100:.2f}"))
     c = runs["circle"]
     numbers += [("ANYmal circle base error max [mm]", f"{c.metrics['base_error_max'] * 1e3:.3f}"),
                 ("ANYmal cone margin min [N]", f"{c.metrics['cone_margin']:.3f}"),
@@ -103,7 +108,8 @@ def _plots(ctx, circ, wall, runs) -> list[str]:
     plt.close(fig)
     out.append(str(p))
 
-    fig, ax = plt.subplots(1, 3, figsize=(14, 3.8))
+    walk = runs.get("walk")
+    fig, ax = plt.subplots(1, 4 if walk else 3, figsize=(18 if walk else 14, 3.8))
     c = runs["circle"]
     from robodyn.kinematics import frame_pose as fp
 
@@ -132,6 +138,15 @@ def _plots(ctx, circ, wall, runs) -> list[str]:
     else:
         ax[2].plot(c.trajectory.t, np.abs(c.trajectory.u).max(axis=1))
         ax[2].set(title="max |τ|", xlabel="t [s]", ylabel="[N m]")
+    if walk:
+        tw = walk.trajectory
+        for f in legged.ANYMAL_FEET:
+            z = np.array([fp(ma, x[: ma.nq], f)[2, 3] for x in tw.x])
+            ax[3].plot(tw.t, z * 100, label=f"{f} height [cm]")
+        xb = np.array([fp(ma, x[: ma.nq], "base")[0, 3] for x in tw.x])
+        ax[3].plot(tw.t, (xb - xb[0]) * 100, "k", lw=2, label="base x advance [cm]")
+        ax[3].set(title="ANYmal crawl gait", xlabel="t [s]", ylabel="[cm]")
+        ax[3].legend(fontsize=7)
     fig.tight_layout()
     p = ctx.out / "legged_anymal.png"
     fig.savefig(p, dpi=100)
