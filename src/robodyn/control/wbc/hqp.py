@@ -424,18 +424,24 @@ def _refine(M, r0, z, G, h, ftol):
     g = G @ z - h
     act = g >= -1e-7 * (1.0 + np.abs(h))
     Ga, ha = G[act], h[act]
-    if Ga.shape[0]:
-        U, sv, Vt = np.linalg.svd(Ga)
-        k = int((sv > 1e-10 * max(1.0, sv[0] if sv.size else 0.0)).sum())
-        za = Vt[:k].T @ ((U[:, :k].T @ ha) / sv[:k])
-        Z = Vt[k:].T
-    else:
-        za, Z = np.zeros_like(z), np.eye(z.shape[0])
-    if Z.shape[1]:
-        y = np.linalg.lstsq(M @ Z, r0 - M @ za, rcond=None)[0]
-        zr = za + Z @ y
-    else:
-        zr = za
+    m, r, k = M.shape[0], M.shape[1], Ga.shape[0]
+    # Björck's augmented system [I M 0; Mᵀ −δI Gaᵀ; 0 Ga 0] (ρ, z, λ) = (r0, 0, ha): the
+    # least-squares optimality conditions without squaring cond(M); δ ~ 1e-14 keeps it
+    # regular when M Z is rank deficient (z then is the near-minimum-norm choice)
+    K = np.zeros((m + r + k, m + r + k))
+    K[:m, :m] = np.eye(m)
+    K[:m, m:m + r] = M
+    K[m:m + r, :m] = M.T
+    K[m:m + r, m:m + r] = -1e-14 * max(1.0, float(np.abs(M).max())) ** 2 * np.eye(r)
+    K[m:m + r, m + r:] = Ga.T
+    K[m + r:, m:m + r] = Ga
+    rhs = np.concatenate((r0, np.zeros(r), ha))
+    try:
+        zr = np.linalg.solve(K, rhs)[m:m + r]
+    except np.linalg.LinAlgError:
+        return z
+    if not np.isfinite(zr).all():
+        return z
     if (G @ zr - h <= ftol * (1.0 + np.abs(h))).all() and \
             np.linalg.norm(M @ zr - r0) <= np.linalg.norm(M @ z - r0) + 1e-12:
         return zr
