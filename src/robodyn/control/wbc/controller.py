@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robodyn.control.wbc.contacts import Contact, as_contacts
-from robodyn.control.wbc.hqp import HQPResult, Level, solve_hierarchy
+from robodyn.control.wbc.hqp import HierarchicalQP, HQPResult, Level
 from robodyn.control.wbc.state import WholeBodyState, selection_matrix
 from robodyn.control.wbc.tasks import WBCTask
 from robodyn.errors import InputError
@@ -121,6 +121,7 @@ class WholeBodyController:
         self.last: WBCSolution | None = None
         self.active = tuple(c.frame for c in self.contacts)
         self.q = self.u = None
+        self._solvers: dict[int, HierarchicalQP] = {}
 
     def set_contacts(self, frames: Sequence) -> None:
         """Make exactly ``frames`` (a subset of the contacts) active."""
@@ -139,8 +140,11 @@ class WholeBodyController:
         active = [c for c in self.contacts if c.frame in self.active]
         s = WholeBodyState(self.model, q, u, active, self.S)
         levels = [assemble_level(tasks, s) for tasks in self.hierarchy]
-        res = solve_hierarchy(levels, s.n, solver=self.solver, tol=self.tol,
-                              on_infeasible=self.on_infeasible)
+        hqp = self._solvers.get(s.n)
+        if hqp is None:                  # one reusable solver per problem size (stance)
+            hqp = self._solvers[s.n] = HierarchicalQP(s.n, solver=self.solver, tol=self.tol,
+                                                      on_infeasible=self.on_infeasible)
+        res = hqp.solve(levels)
         udot, F, tau = s.split(res.x)
         forces = np.zeros((len(self.contacts), 3))
         for c in active:
