@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import re
 import shutil
-import subprocess
 
 import numpy as np
 import pytest
@@ -13,7 +12,7 @@ import robodyn as rd
 from robodyn.sim import Trajectory
 
 pytest.importorskip("viser", reason="the viz extra (viser) is not installed")
-from _viz_helpers import embedded_payload
+from _viz_helpers import embedded_payload, screenshot
 
 from robodyn.viz import Viewer, export_html, robot_scene
 
@@ -59,21 +58,20 @@ def test_robot_is_rendered_in_headless_chromium(tmp_path):
 
     m = rd.models.irb120()
     q = np.array([0.0, 0.4, -0.2, 0.0, 0.5, 0.0])
-    page = export_html(m, _still(m, q), tmp_path / "irb.html")
+    # no frame axes: only the robot's rods and balls carry these colours (checked: the same
+    # page with the shapes removed has 0 such pixels; with them ~380 orange, ~750 blue)
+    page = export_html(robot_scene(m, frames=[]), _still(m, q), tmp_path / "irb.html")
     shot = tmp_path / "shot.png"
-    cmd = [_chromium(), "--headless=new", "--no-sandbox", "--use-angle=swiftshader",
-           "--enable-unsafe-swiftshader", "--window-size=480,360", "--hide-scrollbars",
-           "--virtual-time-budget=2500", f"--screenshot={shot}", page.as_uri()]
-    subprocess.run(cmd, capture_output=True, timeout=120, check=False)
-    assert shot.is_file(), "chromium wrote no screenshot"
+    assert screenshot(_chromium(), page, shot, tmp_path / "profile"), \
+        "chromium wrote no screenshot (two tries, 60 s each)"
     img = np.asarray(Image.open(shot).convert("RGB")).astype(int)
     h, w, _ = img.shape
     centre = img[h // 4: 3 * h // 4, w // 4: 3 * w // 4]       # the camera looks at the robot
     r, g, b = centre[..., 0], centre[..., 1], centre[..., 2]
     orange = (r > 180) & (g > 70) & (g < 170) & (b < 110)       # the rods (235, 120, 40)
     blue = (b > 150) & (r < 120) & (b - r > 60)                 # the CoM balls (60, 110, 200)
-    assert orange.sum() > 300, f"only {orange.sum()} rod-coloured pixels near the centre"
-    assert blue.sum() > 100, f"only {blue.sum()} ball-coloured pixels near the centre"
+    assert orange.sum() > 200, f"only {orange.sum()} rod-coloured pixels near the centre"
+    assert blue.sum() > 300, f"only {blue.sum()} ball-coloured pixels near the centre"
     # the background stays background: the corners hold none of the robot's colours
     corner = img[-h // 6:, :w // 6]
     assert ((corner[..., 0] > 180) & (corner[..., 2] < 110)).sum() == 0

@@ -117,7 +117,9 @@ class Scene:
     def bounds(self, x) -> tuple[np.ndarray, np.ndarray]:
         """(low, high) corners of the box holding every shape at state x."""
         P = self.poses(x)
-        pts = np.vstack([s.world_vertices(P[s.body]) for s in self.shapes])
+        pts = [s.world_vertices(P[s.body]) for s in self.shapes]
+        pts += [T[None, :3, 3] for T in P.values()] or [np.zeros((1, 3))]
+        pts = np.vstack(pts)
         return pts.min(axis=0), pts.max(axis=0)
 
 
