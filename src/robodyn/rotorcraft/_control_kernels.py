@@ -13,18 +13,23 @@ import numpy as np
 from numba import njit
 
 from robodyn.rotorcraft._kernels import quat_to_rotmat
-from robodyn.rotorcraft.allocation import allocate_speeds
+from robodyn.rotorcraft.allocation import PRIORITIZED, _unsaturated, allocate_speeds
 
 GEOMETRIC, CASCADE, THRUST_VECTOR = 0, 1, 2
 NGAINS = 16
 
 
-@njit(cache=True, inline="always")
+def workspace() -> np.ndarray:
+    """The controllers' scratch arrays (R, R_d, R_dᵀR, three 3-vectors)."""
+    return np.zeros((4, 3, 3))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _wrap(a):
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _zyx(C):
     """(roll φ, pitch θ, yaw ψ) of C = C_z(ψ) C_y(θ) C_x(φ)."""
     s = -C[2, 0]
@@ -32,7 +37,7 @@ def _zyx(C):
     return math.atan2(C[2, 1], C[2, 2]), math.asin(s), math.atan2(C[1, 0], C[0, 0])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _attitude_pd(phi_d, th_d, psi_d, psi_rate_d, C, w, g, U):
     """The course's attitude PD on roll-pitch-yaw; U[1:4] ← body torque.
 
@@ -57,22 +62,22 @@ def _attitude_pd(phi_d, th_d, psi_d, psi_rate_d, C, w, g, U):
     U[3] = -sp * t_th + cp * q
 
 
-@njit(cache=True)
-def wrench_cascade(g, x, ref, m, grav, U):
+@njit(cache=True, error_model="numpy")
+def wrench_cascade(g, x, ref, m, grav, U, W):
     """The exercise-4 cascade: position P → body-velocity P → attitude PD (gravity feed-forward).
 
     v*_I = v_d + k_r ⊙ (r_d − r); with B_v = C_IBᵀ I_v and v*_B = C_IBᵀ v*_I:
     θ* = k_v,x (v*_x − v_x), φ* = −k_v,y (v*_y − v_y) (clipped to ±max tilt),
     T = m (g + k_v,z (v*_z − v_z)) / (cos φ cos θ); then :func:`_attitude_pd`.
-    g[0:3] = k_r [1/s], g[3:6] = k_v, g[12] = max tilt [rad].
+    g[0:3] = k_r [1/s], g[3:6] = k_v, g[12] = max tilt [rad]. W: a (4, 3, 3) workspace.
     """
-    C = np.empty((3, 3))
+    C = W[0]
     quat_to_rotmat(x[3:7], C)
-    vs = np.empty(3)
+    vs = W[3, 0]
     for i in range(3):
         vs[i] = ref[3 + i] + g[i] * (ref[i] - x[i])
-    bv = np.empty(3)
-    bs = np.empty(3)
+    bv = W[3, 1]
+    bs = W[3, 2]
     for i in range(3):
         bv[i] = C[0, i] * x[7] + C[1, i] * x[8] + C[2, i] * x[9]
         bs[i] = C[0, i] * vs[0] + C[1, i] * vs[1] + C[2, i] * vs[2]
@@ -84,7 +89,7 @@ def wrench_cascade(g, x, ref, m, grav, U):
     _attitude_pd(phi_d, th_d, ref[15], ref[16], C, x[10:13], g, U)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _desired_frame(Fx, Fy, Fz, psi, Cd):
     """C_d = [b1 b2 b3]: b3 ∥ F, b1 in the plane of b3 and (cos ψ, sin ψ, 0)."""
     nf = math.sqrt(Fx * Fx + Fy * Fy + Fz * Fz)
@@ -102,7 +107,7 @@ def _desired_frame(Fx, Fy, Fz, psi, Cd):
     return nf
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _thrust_vector(g, x, ref, m, grav, F):
     """F* = m (a_d + k_p ⊙ (r_d − r) + k_d ⊙ (v_d − v) + g e_z), tilt-limited to g[12]."""
     for i in range(3):
@@ -117,27 +122,27 @@ def _thrust_vector(g, x, ref, m, grav, F):
         F[1] *= hmax / h
 
 
-@njit(cache=True)
-def wrench_thrust_vector(g, x, ref, m, grav, U):
+@njit(cache=True, error_model="numpy")
+def wrench_thrust_vector(g, x, ref, m, grav, U, W):
     """Position control through a desired thrust vector and attitude (course lecture).
 
     F* from :func:`_thrust_vector`; C* = [b1 b2 b3] with b3 = F*/|F*| and the reference yaw;
     (φ*, θ*, ψ*) = ZYX angles of C*; T = F*ᵀ C_IB e_z; torque from :func:`_attitude_pd`.
     g[0:3] = k_p [1/s²], g[3:6] = k_d [1/s], g[6:12] attitude K_p, K_d, g[12] max tilt.
     """
-    C = np.empty((3, 3))
+    C = W[0]
     quat_to_rotmat(x[3:7], C)
-    F = np.empty(3)
+    F = W[3, 0]
     _thrust_vector(g, x, ref, m, grav, F)
-    Cd = np.empty((3, 3))
+    Cd = W[1]
     _desired_frame(F[0], F[1], F[2], ref[15], Cd)
     phi_d, th_d, psi_d = _zyx(Cd)
     U[0] = max(F[0] * C[0, 2] + F[1] * C[1, 2] + F[2] * C[2, 2], 0.0)
     _attitude_pd(phi_d, th_d, psi_d, ref[16], C, x[10:13], g, U)
 
 
-@njit(cache=True)
-def wrench_geometric(g, x, ref, m, grav, J, U):
+@njit(cache=True, error_model="numpy")
+def wrench_geometric(g, x, ref, m, grav, J, U, W):
     """Lee, Leok & McClamroch (2010), geometric tracking on SE(3), z up.
 
     F* = −k_x e_x − k_v e_v + m (a_d + g e_z);  T = F*ᵀ R e_z;  R_d = [b1d b2d b3d], b3d = F*/|F*|;
@@ -147,26 +152,26 @@ def wrench_geometric(g, x, ref, m, grav, J, U):
     Ω̇_d neglected. g[0:3] = k_x [N/m], g[3:6] = k_v [N s/m], g[6:9] = k_R [N m/rad],
     g[9:12] = k_Ω [N m s/rad].
     """
-    R = np.empty((3, 3))
+    R = W[0]
     quat_to_rotmat(x[3:7], R)
-    F = np.empty(3)
+    F = W[3, 0]
     for i in range(3):
         F[i] = -g[i] * (x[i] - ref[i]) - g[3 + i] * (x[7 + i] - ref[3 + i]) + m * ref[6 + i]
     F[2] += m * grav
     F[2] = max(F[2], 1e-3 * m * grav)
-    Rd = np.empty((3, 3))
+    Rd = W[1]
     nf = _desired_frame(F[0], F[1], F[2], ref[15], Rd)
     U[0] = max(F[0] * R[0, 2] + F[1] * R[1, 2] + F[2] * R[2, 2], 0.0)
     # Ω_d from ḃ3d
     jx, jy, jz = m * ref[9], m * ref[10], m * ref[11]
     pj = jx * Rd[0, 2] + jy * Rd[1, 2] + jz * Rd[2, 2]
     dbx, dby, dbz = (jx - pj * Rd[0, 2]) / nf, (jy - pj * Rd[1, 2]) / nf, (jz - pj * Rd[2, 2]) / nf
-    Od = np.empty(3)
+    Od = W[3, 1]
     Od[0] = -(dbx * Rd[0, 1] + dby * Rd[1, 1] + dbz * Rd[2, 1])
     Od[1] = dbx * Rd[0, 0] + dby * Rd[1, 0] + dbz * Rd[2, 0]
     Od[2] = ref[16] * Rd[2, 2]
     # E = R_dᵀ R, e_R = ½ (E − Eᵀ)^∨
-    E = np.empty((3, 3))
+    E = W[2]
     for i in range(3):
         for j in range(3):
             E[i, j] = Rd[0, i] * R[0, j] + Rd[1, i] * R[1, j] + Rd[2, i] * R[2, j]
@@ -174,7 +179,7 @@ def wrench_geometric(g, x, ref, m, grav, J, U):
     eR1 = 0.5 * (E[0, 2] - E[2, 0])
     eR2 = 0.5 * (E[1, 0] - E[0, 1])
     # RᵀR_d Ω_d = Eᵀ Ω_d
-    wd = np.empty(3)
+    wd = W[3, 2]
     for i in range(3):
         wd[i] = E[0, i] * Od[0] + E[1, i] * Od[1] + E[2, i] * Od[2]
     w0, w1, w2 = x[10], x[11], x[12]
@@ -192,18 +197,23 @@ def wrench_geometric(g, x, ref, m, grav, J, U):
             - (J[2, 0] * c0 + J[2, 1] * c1 + J[2, 2] * c2))
 
 
-@njit(cache=True)
-def control_wrench(kind, g, x, ref, m, grav, J, U):
+@njit(cache=True, error_model="numpy")
+def control_wrench(kind, g, x, ref, m, grav, J, U, W):
+    """U ← the wrench of controller ``kind``; W a (4, 3, 3) workspace (see :func:`workspace`)."""
     if kind == GEOMETRIC:
-        wrench_geometric(g, x, ref, m, grav, J, U)
+        wrench_geometric(g, x, ref, m, grav, J, U, W)
     elif kind == CASCADE:
-        wrench_cascade(g, x, ref, m, grav, U)
+        wrench_cascade(g, x, ref, m, grav, U, W)
     else:
-        wrench_thrust_vector(g, x, ref, m, grav, U)
+        wrench_thrust_vector(g, x, ref, m, grav, U, W)
 
 
-@njit(cache=True)
-def control_speeds(kind, g, x, ref, m, grav, J, A, P, lo, hi, amode, U, out, tmp):
+@njit(cache=True, error_model="numpy")
+def control_speeds(kind, g, x, ref, m, grav, J, A, P, lo, hi, amode, U, out, tmp, W):
     """out ← rotor-speed command; U ← the commanded wrench."""
-    control_wrench(kind, g, x, ref, m, grav, J, U)
+    control_wrench(kind, g, x, ref, m, grav, J, U, W)
+    if amode == PRIORITIZED and _unsaturated(A, P, U, lo, hi, out):  # the common case, inline
+        for i in range(out.shape[0]):
+            out[i] = math.sqrt(out[i])
+        return
     allocate_speeds(A, P, U, lo, hi, amode, out, tmp)

@@ -42,7 +42,7 @@ _ALL4, _RP3, _T1, _YAW, _RP_AXES, _THRUST_AXIS = (np.arange(4), np.arange(3), np
                                                   np.array([3]), np.array([1, 2]), np.array([0]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _solve_small(M, r, k):
     """Solve M[:k, :k] y = r[:k] in place (partial pivoting); False if singular."""
     big = 0.0
@@ -73,7 +73,7 @@ def _solve_small(M, r, k):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _solve_psd(M, r, k):
     """r ← y with M y = r for a PSD M = B Bᵀ that may be singular: damped solves with
     iterative refinement (→ the min-norm B ᵀy when the system is consistent). False if the
@@ -113,7 +113,7 @@ def _solve_psd(M, r, k):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _bounded(A, U, rows, lo, hi, w2, fixed):
     """Redistributed pseudo-inverse: min-norm ω² meeting the wrench rows ``rows`` (a prefix
     list of row indices) within [lo, hi], fixing the worst-violating rotor at its bound and
@@ -163,7 +163,7 @@ def _bounded(A, U, rows, lo, hi, w2, fixed):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _scaled(A, U, rows, lo, hi, w2, fixed, V, axes, base, goal):
     """Largest s ∈ [0, 1] (bisection) with V = base + s (goal − base) on ``axes`` solvable."""
     for j in range(4):
@@ -187,7 +187,30 @@ def _scaled(A, U, rows, lo, hi, w2, fixed, V, axes, base, goal):
     return s_lo
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
+def _unsaturated(A, P, U, lo, hi, w2):
+    """w2 ← A⁺ U; True if it lies within [lo, hi] and meets U exactly (A w2 = U to round-off),
+    i.e. it is the min-norm solution :func:`_bounded` would find with no rotor fixed."""
+    n = P.shape[0]
+    for i in range(n):
+        if hi[i] <= lo[i]:
+            return False
+        v = P[i, 0] * U[0] + P[i, 1] * U[1] + P[i, 2] * U[2] + P[i, 3] * U[3]
+        if v < lo[i] or v > hi[i]:
+            return False
+        w2[i] = v
+    err = 0.0
+    rn = 0.0
+    for a in range(4):
+        acc = U[a]
+        for i in range(n):
+            acc -= A[a, i] * w2[i]
+        err += acc * acc
+        rn += U[a] * U[a]
+    return err <= 1e-24 * rn or err <= 1e-28
+
+
+@njit(cache=True, error_model="numpy")
 def allocate(A, P, U, lo, hi, mode, w2, tmp):
     """w2 ← ω² for the wrench U (4,); A (4, n), P = A⁺ (n, 4); tmp (2, n) workspace.
 
@@ -200,6 +223,8 @@ def allocate(A, P, U, lo, hi, mode, w2, tmp):
         for i in range(n):
             v = P[i, 0] * U[0] + P[i, 1] * U[1] + P[i, 2] * U[2] + P[i, 3] * U[3]
             w2[i] = lo[i] if v < lo[i] else (hi[i] if v > hi[i] else v)
+        return
+    if _unsaturated(A, P, U, lo, hi, w2):
         return
     fixed = tmp[0] > 1e300  # boolean workspace
     all4 = _ALL4
@@ -227,7 +252,7 @@ def allocate(A, P, U, lo, hi, mode, w2, tmp):
         w2[i] = lo[i] if w2[i] < lo[i] else (hi[i] if w2[i] > hi[i] else w2[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def allocate_speeds(A, P, U, lo, hi, mode, out, tmp):
     """out ← ω = √ω² (see :func:`allocate`)."""
     allocate(A, P, U, lo, hi, mode, out, tmp)

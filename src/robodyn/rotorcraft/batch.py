@@ -56,53 +56,79 @@ def batch_dynamics(vehicle: Multirotor, X: ArrayLike, U: ArrayLike,
     return out
 
 
-@njit(cache=True)
-def _rollout_one(i, x0, nsteps, dtc, nsub, kind, gains, rkind, rdata, A, P, lo, hi, amode, wind,
-                 wdt, geo, sc, J, Jinv, log_every, X_out, U_out):
-    nx = x0.shape[1]
+CHUNK = 512  # control steps per reference table (shared by all vehicles of a batch)
+
+
+@njit(cache=True, error_model="numpy")
+def _ref_table(rkind, rdata, s0, ns, dtc, tab):
+    """tab[j] ← the reference at t = (s0 + j) dtc, j < ns."""
+    for j in range(ns):
+        ref_eval(rkind, rdata, (s0 + j) * dtc, tab[j])
+
+
+@njit(cache=True, error_model="numpy")
+def _run(i, X, Ul, s0, ns, tab, dtc, nsub, kind, gains, A, P, lo, hi, amode, wind, wdt, geo,
+         sc, J, Jinv, log_every, X_out, U_out):
+    """Vehicle i from its state X[i] through control steps s0 … s0 + ns − 1 (no Python)."""
+    nx = X.shape[1]
     n = geo.shape[0]
-    x = x0[i].copy()
-    xn = np.empty(nx)
-    ws = np.empty((6, nx))
+    S = np.empty((K.NWS, nx))  # S[0] is the state (RKMK4 works in place on it)
+    x = np.empty(nx)
     ref = np.empty(NREF)
+    for k in range(nx):
+        S[0, k] = X[i, k]
     U = np.empty(4)
-    u = np.zeros(n)
+    u = np.empty(n)
     tmp = np.zeros((2, max(n, 4)))
+    W = np.zeros((4, 3, 3))
     h = dtc / nsub
-    m, grav = sc[K.M], sc[K.G]
-    X_out[0, i, :] = x
     nw = wind.shape[0]
-    for s in range(nsteps):
+    for j in range(ns):
+        s = s0 + j
         t = s * dtc
-        ref_eval(rkind, rdata, t, ref)
-        CK.control_speeds(kind, gains, x, ref, m, grav, J, A, P, lo, hi, amode, U, u, tmp)
-        for j in range(nsub):
-            kw = min(int((t + j * h) / wdt + 1e-9), nw - 1)
-            K.rkmk4(x, u, wind[kw], h, geo, sc, J, Jinv, ws, xn)
-            x, xn = xn, x
+        for k in range(nx):
+            x[k] = S[0, k]
+        for k in range(NREF):
+            ref[k] = tab[j, k]
+        CK.control_speeds(kind, gains, x, ref, sc[K.M], sc[K.G], J, A, P, lo, hi, amode, U, u,
+                          tmp, W)
+        for q in range(nsub):
+            kw = min(int((t + q * h) / wdt + 1e-9), nw - 1)
+            K.rkmk4_rows(S, u, wind[kw, 0], wind[kw, 1], wind[kw, 2], h, geo, sc, J, Jinv)
         if log_every > 0 and (s + 1) % log_every == 0:
             k = (s + 1) // log_every
-            X_out[k, i, :] = x
-            U_out[k - 1, i, :] = u
-    if log_every == 0:
-        X_out[1, i, :] = x
-        U_out[0, i, :] = u
+            for c in range(nx):
+                X_out[k, i, c] = S[0, c]
+            for c in range(n):
+                U_out[k - 1, i, c] = u[c]
+    for k in range(nx):
+        X[i, k] = S[0, k]
+    for k in range(n):
+        Ul[i, k] = u[k]
 
 
-@njit(cache=True)
-def _rollout_serial(x0, nsteps, dtc, nsub, kind, gains, rkind, rdata, A, P, lo, hi, amode, wind,
-                    wdt, geo, sc, J, Jinv, log_every, X_out, U_out):
-    for i in range(x0.shape[0]):
-        _rollout_one(i, x0, nsteps, dtc, nsub, kind, gains, rkind, rdata, A, P, lo, hi, amode,
-                     wind, wdt, geo, sc, J, Jinv, log_every, X_out, U_out)
+@njit(cache=True, error_model="numpy")
+def _rollout_serial(X, Ul, nsteps, dtc, nsub, kind, gains, rkind, rdata, A, P, lo, hi, amode,
+                    wind, wdt, geo, sc, J, Jinv, log_every, X_out, U_out):
+    tab = np.empty((min(CHUNK, nsteps), NREF))
+    for s0 in range(0, nsteps, CHUNK):
+        ns = min(CHUNK, nsteps - s0)
+        _ref_table(rkind, rdata, s0, ns, dtc, tab)
+        for i in range(X.shape[0]):
+            _run(i, X, Ul, s0, ns, tab, dtc, nsub, kind, gains, A, P, lo, hi, amode, wind, wdt,
+                 geo, sc, J, Jinv, log_every, X_out, U_out)
 
 
-@njit(cache=True, parallel=True)
-def _rollout_parallel(x0, nsteps, dtc, nsub, kind, gains, rkind, rdata, A, P, lo, hi, amode, wind,
-                      wdt, geo, sc, J, Jinv, log_every, X_out, U_out):
-    for i in prange(x0.shape[0]):
-        _rollout_one(i, x0, nsteps, dtc, nsub, kind, gains, rkind, rdata, A, P, lo, hi, amode,
-                     wind, wdt, geo, sc, J, Jinv, log_every, X_out, U_out)
+@njit(cache=True, error_model="numpy", parallel=True)
+def _rollout_parallel(X, Ul, nsteps, dtc, nsub, kind, gains, rkind, rdata, A, P, lo, hi, amode,
+                      wind, wdt, geo, sc, J, Jinv, log_every, X_out, U_out):
+    tab = np.empty((min(CHUNK, nsteps), NREF))
+    for s0 in range(0, nsteps, CHUNK):
+        ns = min(CHUNK, nsteps - s0)
+        _ref_table(rkind, rdata, s0, ns, dtc, tab)
+        for i in prange(X.shape[0]):
+            _run(i, X, Ul, s0, ns, tab, dtc, nsub, kind, gains, A, P, lo, hi, amode, wind, wdt,
+                 geo, sc, J, Jinv, log_every, X_out, U_out)
 
 
 @dataclass(frozen=True)
@@ -147,6 +173,8 @@ def rollout(vehicle: Multirotor, controller, x0: ArrayLike, t_final: float,
         raise InputError(f"substeps must be a positive integer, got {substeps}")
     if int(log_every) != log_every or log_every < 0:
         raise InputError(f"log_every must be a non-negative integer, got {log_every}")
+    if not (np.isfinite(wind_dt) and wind_dt > 0):
+        raise InputError(f"wind_dt must be a positive number, got {wind_dt!r}")
     W = (np.zeros((1, 3)) if wind is None
          else np.ascontiguousarray(wind.sample(t_final, wind_dt)))
     nlog = 1 if log_every == 0 else nsteps // log_every
@@ -154,12 +182,17 @@ def rollout(vehicle: Multirotor, controller, x0: ArrayLike, t_final: float,
     Uo = np.empty((nlog, N, vehicle.nu))
     a = controller.allocator
     ref = controller.reference
-    args = (X0, nsteps, dtc, int(substeps), controller.kind, controller.gains, ref.kind,
+    X = X0.copy()
+    Ul = np.zeros((N, vehicle.nu))
+    args = (X, Ul, nsteps, dtc, int(substeps), controller.kind, controller.gains, ref.kind,
             ref.data, a.A, a.P, a.lo, a.hi, a.mode, W, float(wind_dt), vehicle._geo, vehicle._sc,
             vehicle._J, vehicle._Jinv, int(log_every), Xo, Uo)
+    Xo[0] = X0
     if parallel is None:
         parallel = N > 1
     (_rollout_parallel if parallel else _rollout_serial)(*args)
+    if log_every == 0:
+        Xo[1], Uo[0] = X, Ul
     if not np.isfinite(Xo[-1]).all():
         raise SimulationError("the rollout diverged (non-finite state)")
     step = dtc * (log_every if log_every else nsteps)

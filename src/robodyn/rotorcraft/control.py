@@ -91,6 +91,7 @@ class _WrenchController:
         self._ref = np.empty(NREF)
         self._U = np.empty(4)
         self._tmp = np.zeros((2, max(vehicle.n_rotors, 4)))
+        self._W = CK.workspace()
 
     def reset(self) -> None:
         self.signals = {}
@@ -110,7 +111,7 @@ class _WrenchController:
         x = self._check_x(x)
         U = np.empty(4)
         CK.control_wrench(self.kind, self.gains, x, self._reference(t), self._m, self._g,
-                          self._J, U)
+                          self._J, U, self._W)
         return U
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
@@ -119,7 +120,7 @@ class _WrenchController:
         out = np.empty(self.vehicle.n_rotors)
         a = self.allocator
         CK.control_speeds(self.kind, self.gains, x, ref, self._m, self._g, self._J, a.A, a.P,
-                          a.lo, a.hi, a.mode, self._U, out, self._tmp)
+                          a.lo, a.hi, a.mode, self._U, out, self._tmp, self._W)
         self.signals = {"wrench": self._U.copy(), "reference": ref[:3].copy(),
                         "position_error": x[:3] - ref[:3]}
         return out

@@ -45,7 +45,7 @@ class Flat:
     yaw_rate: float
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ref_eval(kind, data, t, out):
     """out (17,) ← flat outputs of the packed reference at time t."""
     if kind == CIRCLE:

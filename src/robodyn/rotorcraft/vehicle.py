@@ -358,7 +358,7 @@ class Multirotor:
         """x(t + dt) for a constant u, by ``substeps`` compiled RKMK4 steps (4th order)."""
         x = np.array(x, dtype=np.float64)
         u = np.asarray(u, dtype=np.float64)
-        ws = np.empty((6, self.nx))
+        ws = np.empty((K.NWS, self.nx))
         h = dt / substeps
         out = np.empty(self.nx)
         for k in range(substeps):
