@@ -12,8 +12,10 @@ geometric controller at 100 Hz with RotorPy's SE3Control gains, a simulated step
   RKMK4 on SO(3) with 2 sub-steps of 5 ms; also with 10 sub-steps of 1 ms);
 - robodyn through ``robodyn.sim.simulate`` (Python-level vehicle and controller objects,
   RK4 at 5 ms), for reference;
-- batched: 1,000 vehicles from starts scattered by 5 cm, ``rollout`` with numba ``prange``;
-  RotorPy's batched (torch) version when torch, torchdiffeq and roma import.
+- batched: 1,000 vehicles from starts scattered by 5 cm, ``rollout`` with numba ``prange``
+  (and on one thread); RotorPy's batched torch ``simulate_batch`` on the same starts, with
+  its default adaptive ``dopri5`` and its fixed-step ``rk4`` (skipped, with a note, when
+  torch, torchdiffeq or roma is missing: ``pip install robodyn[bench]``).
 
 A ratio above 1 means robodyn is faster.
 """
@@ -37,6 +39,7 @@ from _report import write_section
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
 SECTION = "## Rotorcraft"
 RATE = 100.0
+BATCH = 1000
 
 
 def crazyflie():
@@ -94,12 +97,67 @@ def rotorpy_numbers(quick: bool) -> dict:
     steps = run()
     wall = best_of(run, 2 if quick else 3)
     out["single"] = steps / wall
+    out["batch"] = rotorpy_batched(quick)
+    return out
+
+
+def rotorpy_batched(quick: bool) -> dict:
+    """RotorPy's batched torch simulation (``simulate_batch``) of the same scenario, 1,000 drones.
+
+    Its ``BatchedMultirotor`` with the Crazyflie parameters (aero off), ``BatchedSE3Control``
+    (its default gains, the same as SE3Control's), ``BatchedThreeDCircularTraj``, no wind, its
+    batched IMU, collision checks off; both of its integrators: ``dopri5`` (the default,
+    adaptive) and ``rk4`` (one fixed 10 ms step per control period). Returns drone-steps/s per
+    integrator, or a note when torch, torchdiffeq or roma is missing.
+    """
     import importlib.util
 
     missing = [m for m in ("torch", "torchdiffeq", "roma") if importlib.util.find_spec(m) is None]
-    out["batch"] = None  # RotorPy's BatchedMultirotor needs torch, torchdiffeq and roma
-    out["batch_note"] = (f"not importable here: {', '.join(missing)} missing" if missing
-                         else "torch present, batched run not scripted")
+    if missing:
+        return {"note": f"skipped: {', '.join(missing)} not installed (pip install "
+                        "robodyn[bench])"}
+    import torch
+    from rotorpy.controllers.quadrotor_control import BatchedSE3Control
+    from rotorpy.sensors.imu import BatchedImu
+    from rotorpy.simulate import simulate_batch
+    from rotorpy.trajectories.circular_traj import BatchedThreeDCircularTraj
+    from rotorpy.vehicles.crazyflie_params import quad_params
+    from rotorpy.vehicles.multirotor import BatchedMultirotor, BatchedMultirotorParams
+    from rotorpy.wind.default_winds import BatchedNoWind
+    from rotorpy.world import World
+
+    N = BATCH
+    dev = torch.device("cpu")
+    X0 = np.array([1.0, 0, 0]) + 0.05 * np.random.default_rng(0).normal(size=(N, 3))
+
+    def init():
+        d = torch.double
+        return {"x": torch.tensor(X0, dtype=d), "v": torch.zeros(N, 3, dtype=d),
+                "q": torch.tensor([0, 0, 0, 1.0], dtype=d).repeat(N, 1),
+                "w": torch.zeros(N, 3, dtype=d), "wind": torch.zeros(N, 3, dtype=d),
+                "rotor_speeds": torch.full((N, 4), 1788.53, dtype=d)}
+
+    params = BatchedMultirotorParams([quad_params] * N, N, dev)
+    circle = BatchedThreeDCircularTraj([[0, 0, 0]] * N, [[1.0, 1.0, 0]] * N, [[0.2, 0.2, 0]] * N,
+                                       [False] * N, dev)
+
+    class SharedClock:  # simulate_batch passes per-drone times (all equal here); the circle
+        def update(self, t):  # wants one scalar time
+            return circle.update(float(np.asarray(t).ravel()[0]))
+
+    world = World.empty([-10, 10, -10, 10, -10, 10])
+    out: dict = {"threads": torch.get_num_threads()}
+    T = 0.5 if quick else 1.0
+    for integ in ("dopri5", "rk4"):
+        def run(integ=integ):
+            veh = BatchedMultirotor(params, N, init(), dev, aero=False, integrator=integ)
+            res = simulate_batch(world, init(), veh, BatchedSE3Control(params, N, dev),
+                                 SharedClock(), BatchedNoWind(N), BatchedImu(N), np.full(N, T),
+                                 1.0 / RATE, 0.25, terminate=False, check_collisions=False)
+            return res[0].shape[0] - 1
+        steps = run()
+        out[integ] = N * steps / best_of(run, 1 if quick else 2)
+    return out
     return out
 
 
@@ -123,7 +181,7 @@ def robodyn_numbers(quick: bool) -> dict:
     Ts = 1.0 if quick else 3.0
     wall = best_of(lambda: sim.simulate(v, x0, Ts, 0.005, controller=ctrl, progress=False), 2)
     out["python"] = Ts * RATE / wall
-    N = 1000
+    N = BATCH
     rng = np.random.default_rng(0)
     X0 = np.array([v.hover_state((1.0, 0, 0) + 0.05 * rng.normal(size=3)) for _ in range(N)])
     Tb = 2.0 if quick else 10.0
@@ -147,29 +205,50 @@ def environment(rp_version: str) -> str:
 
 def table(rd: dict, rp: dict) -> str:
     s = rp["single"]
-    bnote = rp["batch_note"]
+    b = rp["batch"]
+    n = f"{rd['N']:,}"
     rows = [
-        "| simulation (Crazyflie, circle, SE(3) control at 100 Hz) | steps/s | "
+        "| single vehicle (Crazyflie, circle, SE(3) control at 100 Hz) | steps/s | "
         "vs RotorPy single |",
         "| --- | ---: | ---: |",
         f"| RotorPy single (`Environment.run`, RK45 per step) | {s:,.0f} | 1.0× |",
         f"| robodyn single, compiled rollout, RKMK4 2 × 5 ms | {rd['single_2']:,.0f} | "
-        f"{rd['single_2'] / s:,.0f}× |",
+        f"**{rd['single_2'] / s:,.0f}×** |",
         f"| robodyn single, compiled rollout, RKMK4 10 × 1 ms | {rd['single_10']:,.0f} | "
         f"{rd['single_10'] / s:,.0f}× |",
         f"| robodyn single, `robodyn.sim.simulate` (Python objects, RK4 5 ms) | "
         f"{rd['python']:,.0f} | {rd['python'] / s:.1f}× |",
-        f"| robodyn batch of {rd['N']:,}, parallel (drone-steps/s) | {rd['batch']:,.0f} | "
-        f"{rd['batch'] / s:,.0f}× |",
-        f"| robodyn batch of {rd['N']:,}, one thread (drone-steps/s) | "
-        f"{rd['batch_serial']:,.0f} | {rd['batch_serial'] / s:,.0f}× |",
-        f"| RotorPy batched (torch) | – ({bnote}) | – |",
+        "",
+        f"| batch of {n} vehicles (same scenario) | drone-steps/s | vs RotorPy batched "
+        "dopri5 | vs RotorPy batched rk4 |",
+        "| --- | ---: | ---: | ---: |",
     ]
-    rows.append("")
-    rows.append(f"Tracking error in the second half of the run: robodyn {rd['err'] * 1e3:.2f} mm, "
-                f"RotorPy {rp['err'] * 1e3:.2f} mm. RotorPy's batched figure from peers.md "
-                f"(~11,000 drone-steps/s on CPU, not measured here) would put the parallel "
-                f"batch at ≈ {rd['batch'] / 11000:,.0f}×.")
+    if "note" in b:
+        rows.append(f"| RotorPy batched (`simulate_batch`, torch) | – ({b['note']}) | – | – |")
+        ref5 = ref4 = None
+    else:
+        ref5, ref4 = b["dopri5"], b["rk4"]
+        rows += [
+            f"| RotorPy batched, `simulate_batch`, dopri5 (its default), torch CPU, "
+            f"{b['threads']} threads | {ref5:,.0f} | 1.0× | {ref5 / ref4:.2f}× |",
+            f"| RotorPy batched, `simulate_batch`, rk4 (one 10 ms step), torch CPU, "
+            f"{b['threads']} threads | {ref4:,.0f} | {ref4 / ref5:.1f}× | 1.0× |",
+        ]
+
+    def ratios(v):
+        if ref5 is None:
+            return "– | –"
+        return f"**{v / ref5:,.0f}×** | {v / ref4:,.0f}×"
+
+    rows += [
+        f"| robodyn batch, RKMK4 2 × 5 ms, parallel | {rd['batch']:,.0f} | "
+        f"{ratios(rd['batch'])} |",
+        f"| robodyn batch, RKMK4 2 × 5 ms, one thread | {rd['batch_serial']:,.0f} | "
+        f"{ratios(rd['batch_serial'])} |",
+        "",
+        f"Tracking error in the second half of the run: robodyn {rd['err'] * 1e3:.2f} mm, "
+        f"RotorPy {rp['err'] * 1e3:.2f} mm (single vehicle).",
+    ]
     return "\n".join(rows)
 
 
@@ -183,7 +262,11 @@ def write_docs(text: str, env: str) -> None:
         "control period. RotorPy integrates each step with scipy's adaptive RK45 inside its "
         "`Environment.run` loop; robodyn runs controller, allocation and RKMK4 integration "
         "on SO(3) in one compiled loop. The two models agree to 3e-10 on the same motor "
-        "commands (`tests/rotorcraft/test_rc_rotorpy.py`).\n\n"
+        "commands (`tests/rotorcraft/test_rc_rotorpy.py`). The batch rows run 1,000 "
+        "vehicles from starts scattered by 5 cm: RotorPy's torch `simulate_batch` (its "
+        "`BatchedMultirotor`, `BatchedSE3Control`, batched circle and IMU; collision checks "
+        "off) against robodyn's `rollout`, which steps every vehicle through controller, "
+        "allocation and integrator inside one numba kernel (`prange` over vehicles).\n\n"
         f"Environment: {env}.\n\n{text}\n"
     )
     write_section(SECTION, body, DOCS)
