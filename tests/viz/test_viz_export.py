@@ -75,3 +75,25 @@ def test_robot_is_rendered_in_headless_chromium(tmp_path):
     # the background stays background: the corners hold none of the robot's colours
     corner = img[-h // 6:, :w // 6]
     assert ((corner[..., 0] > 180) & (corner[..., 2] < 110)).sum() == 0
+
+
+def test_live_controller_moves_the_viewer_during_a_simulation():
+    from robodyn.sim import JointPD, RobotSystem, simulate
+    from robodyn.viz import LiveController
+
+    m = rd.models.pendulum()
+    seen = []
+    with Viewer(m, port=0) as v:
+        system = RobotSystem(m)
+        inner = JointPD(system, kp=20.0, kd=4.0, q_des=[0.5])
+        live = LiveController(v, inner, every=10)
+        orig = v.update
+        v.update = lambda x, t=None: (seen.append(float(t)), orig(x, t))[1]
+        tr = simulate(system, [0.0, 0.0], 0.5, 1e-3, controller=live, progress=False)
+        h = v._handles["/pendulum/rod"]
+        # the viewer shows the last state it was sent: the hinge angle about +y
+        R = rd.spatial.quat_to_rotmat(np.asarray(h.wxyz))
+        q_shown = np.arctan2(R[0, 2], R[0, 0])
+    assert len(seen) >= 40 and seen == sorted(seen)
+    assert abs(q_shown - tr.x[-1, 0]) < 0.05          # within the last 10 steps' motion
+    assert abs(tr.x[-1, 0]) > 0.1                       # and the PD did drive the pendulum
