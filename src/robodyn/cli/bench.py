@@ -57,7 +57,8 @@ def _have(mod: str) -> bool:
 
 
 def _rotations(quick: bool) -> tuple[list, list[str]]:
-    """Euler ZYX → rotation matrix and quaternion product (batch of 1000), vs SciPy."""
+    """Euler ZYX → rotation matrix and quaternion product (batch of 1000), vs SciPy
+    (its time includes building the Rotation and reading the result out, as it is used)."""
     from scipy.spatial.transform import Rotation
 
     from robodyn import spatial as sp
@@ -141,13 +142,13 @@ def _dynamics(quick: bool) -> tuple[list, list[str]]:
     tau = rd.rnea(m, q, v, a, damping=False)   # Pinocchio's RNEA/ABA have no joint damping
     close = lambda x, y: np.allclose(x, y, atol=1e-8)  # noqa: E731
 
-    def crba():
-        M = pin.crba(pm, pd, q)
-        return np.triu(M) + np.triu(M, 1).T
+    def same_M(ours, upper):  # Pinocchio's CRBA fills the upper triangle only
+        return close(ours, np.triu(upper) + np.triu(upper, 1).T)
 
     return [("pinocchio", "RNEA (Panda)", lambda: rd.rnea(m, q, v, a, damping=False),
              lambda: pin.rnea(pm, pd, q, v, a), close),
-            ("pinocchio", "CRBA M(q) (Panda)", lambda: rd.mass_matrix(m, q), crba, close),
+            ("pinocchio", "CRBA M(q) (Panda)", lambda: rd.mass_matrix(m, q),
+             lambda: pin.crba(pm, pd, q), same_M),
             ("pinocchio", "ABA (Panda)", lambda: rd.aba(m, q, v, tau, damping=False),
              lambda: pin.aba(pm, pd, q, v, tau), close)], []
 
