@@ -195,7 +195,7 @@ def run_bench(only: list[str] | None = None, quick: bool = False,
 def _cmd(args: argparse.Namespace) -> int:
     if args.list:
         for n, f in CASES.items():
-            print(f"{n:<12} {(f.__doc__ or '').strip()}")
+            print(f"{n:<12} {(f.__doc__ or '').strip().splitlines()[0]}")
         return 0
     print(f"load average {os.getloadavg()[0]:.2f} (1 min); process CPU time, median of "
           f"{'5' if args.quick else '9'} interleaved repeats")
