@@ -145,9 +145,12 @@ def rotorpy_batched(quick: bool) -> dict:
         def update(self, t):  # wants one scalar time
             return circle.update(float(np.asarray(t).ravel()[0]))
 
+    import numba
+
+    torch.set_num_threads(numba.config.NUMBA_NUM_THREADS)  # as many threads as robodyn's batch
     world = World.empty([-10, 10, -10, 10, -10, 10])
     out: dict = {"threads": torch.get_num_threads()}
-    T = 0.5 if quick else 1.0
+    T = 1.0 if quick else 2.0  # dopri5 slows down in the start transient: not too short
     for integ in ("dopri5", "rk4"):
         def run(integ=integ):
             veh = BatchedMultirotor(params, N, init(), dev, aero=False, integrator=integ)
@@ -204,6 +207,8 @@ def environment(rp_version: str) -> str:
 
 
 def table(rd: dict, rp: dict) -> str:
+    import numba
+
     s = rp["single"]
     b = rp["batch"]
     n = f"{rd['N']:,}"
@@ -228,11 +233,12 @@ def table(rd: dict, rp: dict) -> str:
         ref5 = ref4 = None
     else:
         ref5, ref4 = b["dopri5"], b["rk4"]
+        th = f"{b['threads']} thread" + ("s" if b["threads"] > 1 else "")
         rows += [
             f"| RotorPy batched, `simulate_batch`, dopri5 (its default), torch CPU, "
-            f"{b['threads']} threads | {ref5:,.0f} | 1.0× | {ref5 / ref4:.2f}× |",
+            f"{th} | {ref5:,.0f} | 1.0× | {ref5 / ref4:.2f}× |",
             f"| RotorPy batched, `simulate_batch`, rk4 (one 10 ms step), torch CPU, "
-            f"{b['threads']} threads | {ref4:,.0f} | {ref4 / ref5:.1f}× | 1.0× |",
+            f"{th} | {ref4:,.0f} | {ref4 / ref5:.1f}× | 1.0× |",
         ]
 
     def ratios(v):
@@ -247,7 +253,9 @@ def table(rd: dict, rp: dict) -> str:
         f"{ratios(rd['batch_serial'])} |",
         "",
         f"Tracking error in the second half of the run: robodyn {rd['err'] * 1e3:.2f} mm, "
-        f"RotorPy {rp['err'] * 1e3:.2f} mm (single vehicle).",
+        f"RotorPy {rp['err'] * 1e3:.2f} mm (single vehicle). numba threads: "
+        f"{numba.config.NUMBA_NUM_THREADS} (torch uses as many; a busy shared machine makes the "
+        "batch rows noisy).",
     ]
     return "\n".join(rows)
 
