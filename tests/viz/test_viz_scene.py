@@ -118,3 +118,30 @@ def test_bad_state_is_a_clear_error():
         s.poses(np.zeros(5))
     with pytest.raises(InputError, match="NaN"):
         s.poses(np.full(13, np.nan))
+
+
+def test_unreadable_mesh_falls_back_to_simple_shapes_with_a_warning(tmp_path):
+    (tmp_path / "junk.stl").write_bytes(b"not a mesh at all")
+    urdf = tmp_path / "two.urdf"
+    urdf.write_text("""<robot name="two">
+  <link name="base"><visual><geometry><box size="0.2 0.2 0.1"/></geometry></visual></link>
+  <link name="arm">
+    <inertial><mass value="1"/><origin xyz="0 0 0.25"/>
+      <inertia ixx="0.01" iyy="0.01" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><geometry><mesh filename="junk.stl"/></geometry></visual>
+  </link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>""")
+    m = rd.load(urdf)
+    with pytest.warns(UserWarning, match="could not be read"):
+        s = robot_scene(m)
+    assert len(s.skipped) == 1 and "junk.stl" in s.skipped[0]
+    kinds = {sh.source for sh in s.shapes}
+    assert "box" in kinds and "com" in kinds          # the base's box; the arm's CoM ball
+    ball = next(sh for sh in s.shapes if sh.source == "com")
+    P = s.poses(np.array([0.7, 0.0]))
+    centre = ball.world_vertices(P[ball.body]).mean(axis=0)
+    # the CoM 0.25 m along the arm, rotated 0.7 rad about +y
+    np.testing.assert_allclose(centre, 0.25 * np.array([np.sin(0.7), 0, np.cos(0.7)]),
+                               atol=1e-9)

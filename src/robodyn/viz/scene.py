@@ -26,6 +26,7 @@ from __future__ import annotations
 import functools
 import os
 import re
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -82,6 +83,7 @@ class Scene:
         ((1.6, 1.6, 1.2), (0.0, 0.0, 0.4))
     axes_length: float = 0.1
     nx: int | None = None
+    skipped: list[str] = field(default_factory=list)
 
     @property
     def bodies(self) -> list[str]:
@@ -258,10 +260,15 @@ def robot_scene(model, contacts=None, visuals: bool = True, frames=None) -> Scen
     node = {i: f"{root}/{b.name}" for i, b in enumerate(model.bodies)}
     node[-1] = f"{root}/world"
     shapes: list[Shape] = []
+    skipped: list[str] = []
     has_visual: set[int] = set()
     if visuals:
         for k, (bi, T, geom) in enumerate(model.visuals):
-            got = _visual_shape(geom, f"visual {k} of body {node[bi]!r}")
+            try:
+                got = _visual_shape(geom, f"visual {k} of body {node[bi]!r}")
+            except ModelFileError as exc:     # a broken mesh file: simple shapes instead
+                skipped.append(f"{node[bi]}: {exc}")
+                got = None
             if got is None:
                 continue
             v, f, src = got
@@ -325,7 +332,10 @@ def robot_scene(model, contacts=None, visuals: bool = True, frames=None) -> Scen
         return np.array(arrows).reshape(-1, 2, 3)
 
     lo_hi = max(reach, 0.3)
-    return Scene(model.name or "robot", shapes, pose_fn,
+    if skipped:
+        warnings.warn(f"{len(skipped)} visual(s) of {model.name!r} could not be read and are "
+                      f"drawn as simple shapes; the first: {skipped[0]}", stacklevel=2)
+    return Scene(model.name or "robot", shapes, pose_fn, skipped=skipped,
                  arrow_fn=arrow_fn if contacts else None,
                  frames=list(frame_nodes.values()),
                  camera=((1.8 * lo_hi, 1.8 * lo_hi, 1.2 * lo_hi), (0.0, 0.0, 0.3 * lo_hi)),
