@@ -27,3 +27,18 @@ def test_tour_legged_numbers(tmp_path, capsys):
     for png in ("legged_exercise3.png", "legged_anymal.png"):
         p = tmp_path / png
         assert not p.exists() or p.stat().st_size > 1000
+    try:
+        import robodyn.viz  # noqa: F401
+    except ImportError:
+        return
+    import base64
+    import re
+
+    import zstandard
+
+    for page, body in (("legged_exercise3.html", b"hand_link"),
+                       ("legged_anymal.html", b"LF_SHANK")):
+        html = (tmp_path / page).read_text()                     # 3D replays that open offline
+        m = re.search(r'__VISER_EMBED_DATA__="([^"]+)"', html)
+        raw = base64.b64decode(m.group(1))
+        assert body in zstandard.ZstdDecompressor().decompressobj().decompress(raw[8:])

@@ -6,6 +6,7 @@ import time
 
 import numpy as np
 
+from robodyn.cli.tour._animate import animate
 from robodyn.sim import legged
 
 
@@ -68,6 +69,12 @@ def run(ctx) -> list[tuple[str, str]]:
                 ("ANYmal HQP tick median [ms]", f"{c.metrics['solve_ms_median']:.3f}")]
     for p in _plots(ctx, circ, wall, runs):
         ctx.echo(f"    plot: {p}")
+    shown = runs.get("walk") or runs["circle"]
+    for thing, tr, name in ((circ.system.model, circ.trajectory, "legged_exercise3.html"),
+                            (shown.system.model, shown.trajectory, "legged_anymal.html")):
+        html = animate(ctx, thing, tr, name)
+        if html:
+            ctx.echo(f"    3D replay (opens offline): {html}")
     return numbers
 
 
