@@ -1,6 +1,9 @@
 """Benchmark robodyn's recursive dynamics against Pinocchio and MuJoCo, in the same run.
 
-    python benchmarks/dynamics.py [--quick] [--markdown]
+    python benchmarks/dynamics.py [--quick] [--markdown] [--docs]
+
+``--docs`` also writes the "Dynamics" section of docs/benchmarks.md (the table, which
+targets are met, and the notes in ``NOTES``).
 
 RNEA, CRBA (dense M), ABA, g and b on the Panda (7 dof, fingers locked) and
 ANYmal C (floating base, nv = 18). Single calls: median over timeit repeats
@@ -21,6 +24,7 @@ import timeit
 import numpy as np
 
 import robodyn as rd
+from _report import write_section
 
 try:
     import pinocchio as pin
@@ -180,10 +184,72 @@ def bench(name: str, model, number: int, repeat: int, nbatch: int):
     return rows
 
 
+NOTES = """\
+**Batches.** Batches run serially here (a Python loop over Pinocchio against one robodyn
+call). Parallel batches paid only with an idle second core: with other jobs on both
+cores every parallel region (numba's OpenMP layer, default spinning wait policy) took
+≈ 16 ms whatever the batch size, with static or dynamic chunks and with 2 to 156 chunks;
+the workqueue layer or `OMP_WAIT_POLICY=passive` removed the stall but gained nothing
+over serial on the busy cores. So batches of 256 or more states go parallel only while
+the 1-minute load average leaves a core idle (`robodyn.dynamics._entry.PARALLEL` forces
+either choice). The next step for throughput is a batch kernel vectorized across states
+(a structure-of-arrays layout with SIMD lanes over the batch, since every state of one
+model takes the same branches), as the kinematics' frame-pose batch now does, with the
+kinematics' branch-free sin/cos (libm's sin and cos cannot be vectorized here: llvmlite
+from PyPI has no SVML).
+
+What made the single calls fast:
+
+- **One packed model vector per model** (`_spatial.plan`). It holds the header,
+  one record per body (joint kind with principal axes ±x/±y/±z told apart,
+  placement, axis, m, h = m c, Θ about the body origin, armature, damping) and a
+  scratch tail that single calls use as their workspace. It is cached on the
+  Model. A single call passes P, q, v, a, the output and a mode int: 6 arguments
+  instead of 10, and nothing is allocated inside the kernel. Each array argument
+  costs ≈ 40 ns at the entry point.
+- **Scalar spatial algebra** in body coordinates: C (3×3) and p instead of
+  6×6 transforms, and cross products and inertia products written out. An
+  axis-aligned revolute joint mixes two columns of its placement rotation.
+  Articulated inertias are three 3×3 blocks; they are rotated and then shifted
+  (A22' = A22 + P A12 + (P A12)ᵀ − P A11 P) instead of going through a 6×6
+  congruence. A 1-dof joint's D⁻¹ is a scalar.
+- **Flat offset indexing, no views.** Helpers that index arrays are inlined at
+  numba's IR level (no reference counting); helpers on scalars only are plain
+  njit functions that LLVM inlines. The per-state functions are *not*
+  IR-inlined. Each is compiled once and shared by the single-call, serial and
+  parallel kernels (inputs of any layout). This cut the cold compile from ≈ 5 min
+  to ≈ 1 min CPU and costs ≈ 5 % of run time.
+- **g has its own kernel** (linear accelerations only, no velocity terms). b and
+  nonlinear effects use the RNEA kernel with mode bits.
+- **Wrappers**: the per-model cache is read straight from `model.__dict__`. Type
+  checks are chained (`type(q) is ND is type(v)`, `q.dtype is F8 is v.dtype`). The
+  kernel's entry point replaces the module global on the first call. The kernel
+  returns a status code for non-finite input or a zero quaternion.
+- **No fast-math.** With FMA contraction the same state function inlined into
+  different kernels gave different last bits, and the tests require batched ==
+  looped and parallel == serial exactly."""
+
+
+def _targets(rows) -> str:
+    single = [(f"{n} {op}", t / tp) for n, op, t, tp, *_ in rows if not np.isnan(tp)]
+    batch = [(f"{n} {op}", tbp / tb) for n, op, *_, tb, tbp in rows if not np.isnan(tbp)]
+    worst_s = max(single, key=lambda x: x[1])
+    worst_b = min(batch, key=lambda x: x[1])
+    met_s = sum(r <= 1.5 for _, r in single)
+    met_b = sum(r >= 5 for _, r in batch)
+    return (f"**Targets** (this run). Single call within 1.5× of Pinocchio: {met_s} of "
+            f"{len(single)} met (slowest: {worst_s[0]}, {worst_s[1]:.2f}× Pinocchio's time). "
+            f"Batch ≥ 5× the Pinocchio loop: {met_b} of {len(batch)} met (range "
+            f"{min(r for _, r in batch):.2f}–{max(r for _, r in batch):.2f}×; lowest: "
+            f"{worst_b[0]}).")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats")
     ap.add_argument("--markdown", action="store_true", help="print only the markdown table")
+    ap.add_argument("--docs", action="store_true",
+                    help="also write the Dynamics section of docs/benchmarks.md")
     args = ap.parse_args(argv)
     number, repeat, nbatch = (2000, 5, 2000) if args.quick else (20000, 9, 10000)
     import numba
@@ -207,16 +273,30 @@ def main(argv=None):
 
         lines.append(f"| {name} | {op} | {t:.2f} | {f(tp)} | {r(tp, t)} | {f(tm)} | {r(tm, t)} "
                      f"| {tb:.3f} | {f(tbp)} | {r(tbp, tb)} |")
+    env = (f"Python {platform.python_version()}, numpy {np.__version__}, numba "
+           f"{numba.__version__}, threads {numba.get_num_threads()}, "
+           f"pin {getattr(pin, '__version__', '–')}, "
+           f"mujoco {getattr(mujoco, '__version__', '–')}, load average "
+           f"{load0[0]:.2f} → {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    what = ("b: Pinocchio's nonLinearEffects (b + g, the same single pass); M⁻¹: "
+            "computeMinverse (fills the upper triangle); MuJoCo RNEA = mj_kinematics + "
+            "mj_comPos + mj_comVel + mj_rne, CRBA = … + mj_crb + mj_fullM, ABA = mj_forward")
     if not args.markdown:
-        print(f"Python {platform.python_version()}, numpy {np.__version__}, numba "
-              f"{numba.__version__}, threads {numba.get_num_threads()}, "
-              f"pin {getattr(pin, '__version__', '–')}, "
-              f"mujoco {getattr(mujoco, '__version__', '–')}, load average "
-              f"{load0[0]:.2f} → {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-        print("b: Pinocchio's nonLinearEffects (b + g, the same single pass); M⁻¹: "
-              "computeMinverse (fills the upper triangle); MuJoCo RNEA = mj_kinematics + "
-              "mj_comPos + mj_comVel + mj_rne, CRBA = … + mj_crb + mj_fullM, ABA = mj_forward")
+        print(env)
+        print(what)
     print("\n".join(lines))
+    if args.docs:
+        write_section("## Dynamics", "\n\n".join([
+            "## Dynamics",
+            f"`python benchmarks/dynamics.py --docs` ({env}). Single calls: µs per call, "
+            f"median of {repeat} timeit repeats of {number:,} calls, robodyn's, Pinocchio's "
+            "and MuJoCo's repeats interleaved. Batched: µs per state over "
+            f"{nbatch:,} random states in one robodyn call, against a Python loop over "
+            "Pinocchio (interleaved too). Ratios are peer / robodyn, so above 1 means "
+            "robodyn is faster. Panda: 7 dof, fingers locked; ANYmal C: floating base, "
+            "nv = 18. Pinocchio loads the same URDFs; MuJoCo gets the same model rebuilt "
+            "exactly through `MjSpec`. " + what + ".",
+            "\n".join(lines), _targets(rows), NOTES]))
 
 
 if __name__ == "__main__":

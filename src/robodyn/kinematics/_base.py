@@ -332,8 +332,12 @@ machine and was several times slower than the serial loop when the other core wa
 (see ``docs/benchmarks.md``). Set ``ROBODYN_KINEMATICS_PARALLEL_MIN`` to opt in."""
 
 
+_SERIAL = {"pose_plan": "pose_plan_batch"}
+"""Serial batch kernels other than the single-call kernel's own loop (structure of arrays)."""
+
+
 def run_batch(name: str, *args):
     """Run the batch kernel ``name`` (args[1] is the (B, nq) q): serial or parallel."""
     if args[1].shape[0] >= PAR_MIN:
         return getattr(D, name + "_par")(*args)
-    return getattr(D, name)(*args)
+    return getattr(D, _SERIAL.get(name, name))(*args)

@@ -570,6 +570,70 @@ def _com1(ints, floats, q, com, J, want_j, T, ms, hs):
 PLAN_H, PLAN_R = 4, 22
 K_FIXED, K_RX, K_RY, K_RZ, K_REV, K_PRI, K_FREE = 0, 1, 2, 3, 4, 5, 6
 
+# -- sin and cos without a libm call ------------------------------------------------------
+# The plan kernels take sin and cos of their joint angles from _sincos: the argument
+# reduction and minimax polynomials of FreeBSD's msun (e_rem_pio2.c with its second
+# iteration, k_sin.c, k_cos.c), written without branches so that the batch kernels' loops
+# over configurations vectorize (libm's sin and cos cannot: ≈ 20 ns a pair here against
+# ≈ 2 ns in SIMD lanes). Error ≤ 1 ulp of the result's magnitude 1 (|error| ≤ 1.2e-16)
+# for |x| ≤ SC_BIG; beyond it (and for NaN) libm's sin and cos are used instead
+# (_sincos1), in single calls and batches alike, so both give identical bits.
+SC_BIG = 1.0e5
+_INVPIO2 = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e+00  # first 33 bits of pi/2
+_PIO2_2 = 6.07710050630396597660e-11  # second 33 bits
+_PIO2_2T = 2.02226624879595063154e-21  # pi/2 - (_PIO2_1 + _PIO2_2)
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, \
+    -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, \
+    1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, \
+    2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, \
+    -1.13596475577881948265e-11
+
+
+@njit(**_iopts)
+def _sincos(x):
+    """(sin x, cos x) for |x| ≤ SC_BIG, branch-free: x = n π/2 + y, |y| ≤ π/4."""
+    fn = np.rint(x * _INVPIO2)
+    r = x - fn * _PIO2_1  # exact (fn < 2^20, _PIO2_1 has 33 bits)
+    w = fn * _PIO2_2
+    t = r
+    r = t - w
+    w = fn * _PIO2_2T - ((t - r) - w)
+    y = r - w
+    n = np.int64(fn)
+    z = y * y
+    v = z * z
+    rs = _S2 + z * (_S3 + z * _S4) + z * v * (_S5 + z * _S6)
+    sn = y + z * y * (_S1 + z * rs)
+    rc = z * (_C1 + z * (_C2 + z * _C3)) + v * v * (_C4 + z * (_C5 + z * _C6))
+    hz = 0.5 * z
+    u = 1.0 - hz
+    cs = u + (((1.0 - u) - hz) + z * rc)
+    odd = (n & 1) != 0
+    s = cs if odd else sn
+    c = sn if odd else cs
+    s = -s if (n & 2) != 0 else s
+    c = -c if ((n + 1) & 2) != 0 else c
+    return (x if x == 0.0 else s), c  # sin(-0) = -0
+
+
+@njit(**_iopts)
+def _sincos1(x):
+    """(sin x, cos x): _sincos, or libm's for |x| > SC_BIG and NaN (as the batches do)."""
+    if abs(x) <= SC_BIG:
+        return _sincos(x)
+    return np.sin(x), np.cos(x)
+
+
+@njit(**_opts)
+def sincos_array(x, s, c):
+    """s, c = sin x, cos x elementwise (x 1-D) by the plan kernels' route (for the tests)."""
+    for k in range(x.shape[0]):
+        s[k], c[k] = _sincos1(x[k])
+
 
 @njit(**_iopts)
 def _bad_at(q, o, n):
@@ -593,9 +657,9 @@ def _mul(m00, m01, m02, m03, m10, m11, m12, m13, m20, m21, m22, m23,
 
 @njit(**_iopts)
 def _record(kind, sg, rot, a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, b2, x, y, z,
-            qv, m):
+            qv, sc, m):
     """M · placement · T_joint for one plan record: (ok, the new 3 × 4 block M as a tuple),
-    qv: the joint's (up to 7) coordinates.
+    qv: the joint's (up to 7) coordinates, sc: (sin, cos) of the first (revolute joints).
 
     The local transform L = placement · T_joint(q) is formed first (for an axis-aligned
     revolute joint it mixes two columns of the placement rotation), then M · L. With an
@@ -609,8 +673,8 @@ def _record(kind, sg, rot, a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, 
     if kind == K_FIXED:
         pass
     elif kind <= K_REV:
-        c = np.cos(q0)
-        s = np.sin(q0) * sg
+        s, c = sc
+        s *= sg
         if rot == 0.0 and kind != K_REV:
             m03 += m00 * b0 + m01 * b1 + m02 * b2
             m13 += m10 * b0 + m11 * b1 + m12 * b2
@@ -701,17 +765,20 @@ def _fk_plan(p, q, qo, nq, T, to):
             m10, m11, m12, m13 = T[a + 4], T[a + 5], T[a + 6], T[a + 7]
             m20, m21, m22, m23 = T[a + 8], T[a + 9], T[a + 10], T[a + 11]
         kind = p[o]
-        q0 = q1 = q2 = q3 = q4 = q5 = q6 = 0.0
+        q0 = q1 = q2 = q3 = q4 = q5 = q6 = sn = 0.0
+        cs = 1.0
         if kind == K_FREE:
             k = qo + int(p[o + 2])
             q0, q1, q2, q3, q4, q5, q6 = q[k], q[k + 1], q[k + 2], q[k + 3], q[k + 4], \
                 q[k + 5], q[k + 6]
         elif kind != K_FIXED:
             q0 = q[qo + int(p[o + 2])]
+            if kind <= K_REV:
+                sn, cs = _sincos1(q0)
         okk, mm = _record(
             kind, p[o + 1], p[o + 6], p[o + 7], p[o + 8], p[o + 9], p[o + 10], p[o + 11],
             p[o + 12], p[o + 13], p[o + 14], p[o + 15], p[o + 16], p[o + 17], p[o + 18],
-            p[o + 19], p[o + 20], p[o + 21], (q0, q1, q2, q3, q4, q5, q6),
+            p[o + 19], p[o + 20], p[o + 21], (q0, q1, q2, q3, q4, q5, q6), (sn, cs),
             (m00, m01, m02, m03, m10, m11, m12, m13, m20, m21, m22, m23))
         m00, m01, m02, m03, m10, m11, m12, m13, m20, m21, m22, m23 = mm
         ok &= okk
@@ -740,13 +807,16 @@ def _chain_plan(p, q, qo, J, jo, nv, want_j):
     for i in range(int(p[0])):
         o = PLAN_H + PLAN_R * i
         kind = p[o]
-        q0 = q1 = q2 = q3 = q4 = q5 = q6 = 0.0
+        q0 = q1 = q2 = q3 = q4 = q5 = q6 = sn = 0.0
+        cs = 1.0
         if kind == K_FREE:
             k = qo + int(p[o + 2])
             q0, q1, q2, q3, q4, q5, q6 = q[k], q[k + 1], q[k + 2], q[k + 3], q[k + 4], \
                 q[k + 5], q[k + 6]
         elif kind != K_FIXED:
             q0 = q[qo + int(p[o + 2])]
+            if kind <= K_REV:
+                sn, cs = _sincos1(q0)
         if want_j and kind == K_FREE:  # translation columns: C_IJ = C_I,parent · C_parent,J
             c = jo + int(p[o + 3])
             a00, a01, a02, _, a10, a11, a12, _, a20, a21, a22, _ = _mul(
@@ -759,7 +829,7 @@ def _chain_plan(p, q, qo, J, jo, nv, want_j):
         okk, mm = _record(
             kind, p[o + 1], p[o + 6], p[o + 7], p[o + 8], p[o + 9], p[o + 10], p[o + 11],
             p[o + 12], p[o + 13], p[o + 14], p[o + 15], p[o + 16], p[o + 17], p[o + 18],
-            p[o + 19], p[o + 20], p[o + 21], (q0, q1, q2, q3, q4, q5, q6),
+            p[o + 19], p[o + 20], p[o + 21], (q0, q1, q2, q3, q4, q5, q6), (sn, cs),
             (m00, m01, m02, m03, m10, m11, m12, m13, m20, m21, m22, m23))
         m00, m01, m02, m03, m10, m11, m12, m13, m20, m21, m22, m23 = mm
         ok &= okk
@@ -908,6 +978,143 @@ def jac_plan(p, q, ref, J):
         s = _jac_plan(p, qf, n * nq, nq, ref, Jf, 6 * nv * n, nv)
         if s > st:
             st = s
+    return st
+
+
+# -- batches as structure of arrays ------------------------------------------------------
+# A batch of frame poses is evaluated SOA configurations at a time, record after record,
+# each record in a loop over the configurations of the block (every configuration takes the
+# same branches, so LLVM emits SIMD code): the running 3 × 4 pose lives in W (rows: its 12
+# entries, columns: the block's configurations), sin and cos of the record's joint angle in
+# SC. Each lane does exactly the arithmetic of the single-call kernel, so batch == loop bit
+# for bit. (The same layout for forward kinematics of all bodies gained 20 % on the Panda
+# and lost 15 % on ANYmal C against the per-configuration loop, which it keeps.)
+SOA = 64
+
+
+@njit(**_iopts)
+def _soa_sincos(qf, nq, n0, cb, iq, SC):
+    """SC[0 / 1, :cb] = sin / cos of coordinate iq of configurations n0 … n0 + cb − 1."""
+    for b in range(cb):
+        SC[0, b], SC[1, b] = _sincos(qf[(n0 + b) * nq + iq])
+    for b in range(cb):  # as _sincos1 does
+        x = qf[(n0 + b) * nq + iq]
+        if not abs(x) <= SC_BIG:
+            SC[0, b], SC[1, b] = np.sin(x), np.cos(x)
+
+
+@njit(**_iopts)
+def _soa_step(kind, rot, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK):
+    """W[dst:dst + 12] = W[src:src + 12] · placement · T_joint for plan record o, for the
+    block's configurations (kind and rot are constants at every call site)."""
+    sg, a00, a01, a02, a10, a11, a12 = p[o + 1], p[o + 7], p[o + 8], p[o + 9], p[o + 10], \
+        p[o + 11], p[o + 12]
+    a20, a21, a22, b0, b1, b2 = p[o + 13], p[o + 14], p[o + 15], p[o + 16], p[o + 17], p[o + 18]
+    x, y, z = p[o + 19], p[o + 20], p[o + 21]
+    iq = int(p[o + 2])
+    for b in range(cb):
+        k = (n0 + b) * nq + iq
+        q0 = q1 = q2 = q3 = q4 = q5 = q6 = sn = 0.0
+        cs = 1.0
+        if kind == K_FREE:
+            q0, q1, q2, q3, q4, q5, q6 = qf[k], qf[k + 1], qf[k + 2], qf[k + 3], qf[k + 4], \
+                qf[k + 5], qf[k + 6]
+        elif kind != K_FIXED:
+            q0 = qf[k]
+            if kind <= K_REV:
+                sn, cs = SC[0, b], SC[1, b]
+        okk, mm = _record(
+            kind, sg, rot, a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, b2, x, y, z,
+            (q0, q1, q2, q3, q4, q5, q6), (sn, cs),
+            (W[src, b], W[src + 1, b], W[src + 2, b], W[src + 3, b], W[src + 4, b],
+             W[src + 5, b], W[src + 6, b], W[src + 7, b], W[src + 8, b], W[src + 9, b],
+             W[src + 10, b], W[src + 11, b]))
+        m00, m01, m02, m03, m10, m11, m12, m13, m20, m21, m22, m23 = mm
+        W[dst, b], W[dst + 1, b], W[dst + 2, b], W[dst + 3, b] = m00, m01, m02, m03
+        W[dst + 4, b], W[dst + 5, b], W[dst + 6, b], W[dst + 7, b] = m10, m11, m12, m13
+        W[dst + 8, b], W[dst + 9, b], W[dst + 10, b], W[dst + 11, b] = m20, m21, m22, m23
+        if kind == K_FREE:
+            QOK[b] &= okk
+
+
+@njit(**_iopts)
+def _soa_record(p, o, qf, nq, n0, cb, W, src, dst, SC, QOK):
+    """_soa_step for plan record o, dispatched on its kind and placement rotation."""
+    kind = p[o]
+    rot = p[o + 6]
+    if kind != K_FIXED and kind <= K_REV:
+        _soa_sincos(qf, nq, n0, cb, int(p[o + 2]), SC)
+    if kind == K_FIXED:
+        if rot == 0.0:
+            _soa_step(K_FIXED, 0.0, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK)
+        else:
+            _soa_step(K_FIXED, 1.0, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK)
+    elif kind == K_RZ:
+        if rot == 0.0:
+            _soa_step(K_RZ, 0.0, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK)
+        else:
+            _soa_step(K_RZ, 1.0, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK)
+    elif kind == K_RX:
+        if rot == 0.0:
+            _soa_step(K_RX, 0.0, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK)
+        else:
+            _soa_step(K_RX, 1.0, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK)
+    elif kind == K_RY:
+        if rot == 0.0:
+            _soa_step(K_RY, 0.0, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK)
+        else:
+            _soa_step(K_RY, 1.0, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK)
+    elif kind == K_REV:
+        _soa_step(K_REV, rot, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK)
+    elif kind == K_PRI:
+        _soa_step(K_PRI, rot, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK)
+    else:
+        _soa_step(K_FREE, rot, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK)
+
+
+@njit(**_iopts)
+def _soa_status(qf, nq, n0, cb, QOK):
+    """The block's status as the single-call kernels give it, worst first: BAD_QUAT for a
+    zero quaternion in a finite configuration, else BAD_Q for a non-finite one."""
+    st = OK
+    for b in range(cb):
+        s = BAD_Q if _bad_at(qf, (n0 + b) * nq, nq) else (OK if QOK[b] else BAD_QUAT)
+        if s > st:
+            st = s
+    return st
+
+
+@njit(**_iopts)
+def _pose_soa(p, qf, nq, n0, cb, of, W, SC, QOK):
+    """pose_plan for configurations n0 … n0 + cb − 1 of the flat batch qf."""
+    for b in range(cb):
+        QOK[b] = 1
+        for k in range(12):
+            W[k, b] = 0.0
+        W[0, b] = W[5, b] = W[10, b] = 1.0
+    for i in range(int(p[0])):
+        _soa_record(p, PLAN_H + PLAN_R * i, qf, nq, n0, cb, W, 0, 0, SC, QOK)
+    for b in range(cb):
+        a = 16 * (n0 + b)
+        for k in range(12):
+            of[a + k] = W[k, b]
+        of[a + 12] = of[a + 13] = of[a + 14] = 0.0
+        of[a + 15] = 1.0
+    return _soa_status(qf, nq, n0, cb, QOK)
+
+
+@njit(**_fopts)
+def pose_plan_batch(p, q, out):
+    """pose_plan for a (B, nq) batch (C-contiguous), SOA configurations at a time."""
+    B, nq = q.shape
+    qf = q.reshape(-1)
+    of = out.reshape(-1)
+    W = np.empty((12, SOA))
+    SC = np.empty((2, SOA))
+    QOK = np.empty(SOA, np.uint8)
+    st = OK
+    for n0 in range(0, B, SOA):
+        st = max(st, _pose_soa(p, qf, nq, n0, min(SOA, B - n0), of, W, SC, QOK))
     return st
 
 
