@@ -12,6 +12,8 @@ import time
 
 import numpy as np
 
+from robodyn.cli.tour._animate import animate
+
 # exercise 2b
 KP_PD = 10.0 * np.array([5000.0, 3000.0, 5.0, 1.0, 0.5, 0.01])
 KD_PD = 2.0 * np.array([5000.0, 3000.0, 5.0, 1.0, 0.5, 0.01])
@@ -121,7 +123,8 @@ def run(ctx) -> list[tuple[str, str]]:
              f"circle r = {CIRCLE_RADIUS * 100:.0f} cm, period {CIRCLE_PERIOD:.0f} s in y–z; "
              f"dt = {dt_h * 1e3:.1f} ms, {dur_h} s")
     ts = time.perf_counter()
-    tr = rd.sim.simulate(rd.sim.RobotSystem(model, contacts=[wall]), np.r_[Q_WALL, np.zeros(6)],
+    wall_system = rd.sim.RobotSystem(model, contacts=[wall])
+    tr = rd.sim.simulate(wall_system, np.r_[Q_WALL, np.zeros(6)],
                          dur_h, dt_h, controller=ctrl, progress=False, log_every=10)
     Fn = np.array([-wall.forces(model, x[:6], x[6:])[0][0, 0] for x in tr.x])
     r = rd.frame_pose(model, tr.x[:, :6], "ee")[:, :3, 3]
@@ -134,6 +137,9 @@ def run(ctx) -> list[tuple[str, str]]:
     ctx.echo(f"    in-plane tracking error: end {e_plane[-1] * 1e3:.3f} mm, second half max "
              f"{e_plane[late].max() * 1e3:.3f} mm; travelled "
              f"{np.linalg.norm(np.diff(r[:, 1:], axis=0), axis=1).sum() * 100:.1f} cm in y–z")
+    html = animate(ctx, wall_system, tr, "control_window_cleaning.html")
+    if html:
+        ctx.echo(f"    3D replay (opens offline): {html}")
     plot = _plot(ctx, tr.t, Fn, e_plane)
     if plot:
         ctx.echo(f"    contact force plot: {plot}")

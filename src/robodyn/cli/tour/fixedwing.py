@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 import robodyn.fixedwing as fw
+from robodyn.cli.tour._animate import animate
 
 
 def _plot(ctx, name, panels):
@@ -92,6 +93,9 @@ def run(ctx) -> list[tuple[str, str]]:
     # 4. attitude step with rate dampers and turn coordination
     ap = fw.Autopilot(ac, r).hold_attitude(roll=math.radians(20), pitch=r.theta + 0.05)
     ta = fw.rollout(ac, x0, 12.0, dt=0.005, autopilot=ap)
+    html = animate(ctx, ac, ta, "fixedwing_attitude.html")
+    if html:
+        echo(f"3D replay (opens offline): {html}")
     beta = np.array([fw.air_data(ac, xi)[2] for xi in ta.x[::10]])
     echo(f"\nattitude step φ 0 → 20°, θ + 2.9° (compiled loop, 200 Hz): after 12 s "
          f"φ = {math.degrees(ta.x[-1, 6]):.3f}°, θ = {math.degrees(ta.x[-1, 7]):.3f}°, "

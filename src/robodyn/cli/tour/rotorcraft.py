@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from robodyn import rotorcraft as rc
+from robodyn.cli.tour._animate import animate
 from robodyn.spatial import quat_to_rotmat, rotmat_to_euler, rotvec_to_quat
 
 
@@ -130,6 +131,9 @@ def run(ctx) -> list[tuple[str, str]]:
     us = np.array([casc(t_, x_) for t_, x_ in zip(ts[:-1], xs[:-1])])
     f1 = _flight_plot(ctx, "rotorcraft_cascade_step.png", ts, xs, us,
                       "Exercise 4: cascade step response")
+    html = animate(ctx, hexa, tr, "rotorcraft_cascade_step.html")
+    if html:
+        echo(f"  3D replay (opens offline): {html}")
 
     # 4. circle with the geometric controller (compiled rollout)
     Tc = 8.0 if ctx.quick else 12.0
