@@ -296,7 +296,7 @@ def main(argv=None):
             "robodyn is faster. Panda: 7 dof, fingers locked; ANYmal C: floating base, "
             "nv = 18. Pinocchio loads the same URDFs; MuJoCo gets the same model rebuilt "
             "exactly through `MjSpec`. " + what + ".",
-            "\n".join(lines), _targets(rows), NOTES]))
+            "\n".join(lines), _targets(rows), NOTES]) + "\n")
 
 
 if __name__ == "__main__":

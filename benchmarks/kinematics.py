@@ -320,7 +320,7 @@ def main(argv=None) -> None:
             _targets(rows, imp, first_nb),
             NOTES,
         ])
-        write_section("## Kinematics", body)
+        write_section("## Kinematics", body + "\n")
 
 
 if __name__ == "__main__":
