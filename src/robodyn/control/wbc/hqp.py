@@ -166,17 +166,21 @@ def _prepare(levels: Sequence[Level], n: int) -> list[_Prepared]:
         b = _vector(f"level {name!r}: b", L.b, A.shape[0])
         C = np.zeros((0, n)) if L.C is None else _array2(f"level {name!r}: C", L.C, n)
         d = _vector(f"level {name!r}: d", L.d, C.shape[0])
-        w = np.asarray(L.weight, dtype=float)
-        if w.ndim == 0:
-            w = np.full(A.shape[0], float(w))
-        if w.shape != (A.shape[0],):
-            raise ShapeError(f"level {name!r}: weight must be a scalar or ({A.shape[0]},), "
-                             f"got {w.shape}")
-        if not np.isfinite(w).all() or (w < 0).any():
-            raise InputError(f"level {name!r}: weights must be finite and ≥ 0")
-        s = np.sqrt(w)
-        As = A * s[:, None]
-        p = _Prepared(name, A, b, As, b * s, C, d, bool(L.hard))
+        w = L.weight
+        if isinstance(w, float | int) and w == 1:        # the common case: no scaling
+            As, bs = A, b
+        else:
+            w = np.asarray(w, dtype=float)
+            if w.ndim == 0:
+                w = np.full(A.shape[0], float(w))
+            if w.shape != (A.shape[0],):
+                raise ShapeError(f"level {name!r}: weight must be a scalar or "
+                                 f"({A.shape[0]},), got {w.shape}")
+            if not np.isfinite(w).all() or (w < 0).any():
+                raise InputError(f"level {name!r}: weights must be finite and ≥ 0")
+            s = np.sqrt(w)
+            As, bs = A * s[:, None], b * s
+        p = _Prepared(name, A, b, As, bs, C, d, bool(L.hard))
         p.scale = float(np.sqrt((As * As).sum(axis=1).max())) if A.shape[0] else 0.0
         out.append(p)
     return out
@@ -417,35 +421,19 @@ class HierarchicalQP:
 
 def _refine(M, r0, z, G, h, ftol):
     """Least-squares refinement of a level's QP answer on its active set: the QP works on the
-    normal equations (MᵀM), whose answer is accurate only to ~√eps in the task residual;
-    with the active kept rows G_a z = h_a held exactly, min ‖M z − r0‖ is solved in
-    least-squares form (z = z_a + Z y, Z a basis of null(G_a)). Kept when feasible and no
-    worse."""
-    g = G @ z - h
-    act = g >= -1e-7 * (1.0 + np.abs(h))
-    Ga, ha = G[act], h[act]
-    m, r, k = M.shape[0], M.shape[1], Ga.shape[0]
-    # Björck's augmented system [I M 0; Mᵀ −δI Gaᵀ; 0 Ga 0] (ρ, z, λ) = (r0, 0, ha): the
-    # least-squares optimality conditions without squaring cond(M); δ ~ 1e-14 keeps it
-    # regular when M Z is rank deficient (z then is the near-minimum-norm choice)
-    K = np.zeros((m + r + k, m + r + k))
-    K[:m, :m] = np.eye(m)
-    K[:m, m:m + r] = M
-    K[m:m + r, :m] = M.T
-    K[m:m + r, m:m + r] = -1e-14 * max(1.0, float(np.abs(M).max())) ** 2 * np.eye(r)
-    K[m:m + r, m + r:] = Ga.T
-    K[m + r:, m:m + r] = Ga
-    rhs = np.concatenate((r0, np.zeros(r), ha))
+    normal equations (MᵀM) with proximal iterations, accurate only to ~1e-6 in the task
+    residual. With the active kept rows G_a z = h_a held exactly, min ‖M z − r0‖ is solved
+    through Björck's augmented system [I M 0; Mᵀ −δI G_aᵀ; 0 G_a 0] (ρ, z, λ) = (r0, 0, h_a)
+    (no squaring of cond(M); δ ~ 1e-14 keeps it regular when M is rank deficient). Kept
+    when feasible and no worse (compiled: :func:`robodyn.control.wbc._hqp_kernels.refine`)."""
+    from robodyn.control.wbc._hqp_kernels import refine
+
     try:
-        zr = np.linalg.solve(K, rhs)[m:m + r]
-    except np.linalg.LinAlgError:
+        zr, _ = refine(np.ascontiguousarray(M), np.ascontiguousarray(r0), np.ascontiguousarray(z),
+                       np.ascontiguousarray(G), np.ascontiguousarray(h), float(ftol))
+    except Exception:          # a singular augmented matrix: keep the QP's answer
         return z
-    if not np.isfinite(zr).all():
-        return z
-    if (G @ zr - h <= ftol * (1.0 + np.abs(h))).all() and \
-            np.linalg.norm(M @ zr - r0) <= np.linalg.norm(M @ z - r0) + 1e-12:
-        return zr
-    return z
+    return zr
 
 
 def solve_hierarchy(
