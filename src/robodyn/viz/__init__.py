@@ -1,7 +1,13 @@
-"""Seeing it in 3D: scenes of robots and vehicles, a browser viewer, offline HTML export.
+"""Seeing it: plots of runs and modes; scenes of robots and vehicles, a browser viewer,
+offline HTML export.
 
-Needs the ``viz`` extra (``pip install "robodyn[viz]"``: viser, trimesh, pycollada).
+Plots need the ``plot`` extra (``pip install "robodyn[plot]"``: matplotlib), the 3D
+viewer the ``viz`` extra (viser, trimesh, pycollada); both are imported only when used.
 Nothing in the library imports this package except :mod:`robodyn.cli`.
+
+- :mod:`robodyn.viz.plots` — :func:`plot_trajectory`, :func:`plot_tracking`,
+  :func:`plot_contact_forces`, :func:`plot_rotor_speeds`, :func:`plot_performance`,
+  :func:`plot_poles` (matplotlib Figures in one :func:`style`), :func:`save` (PNG/SVG);
 
 - :mod:`robodyn.viz.scene` — :class:`Scene` (plain numpy, no browser):
   :func:`robot_scene`, :func:`multicopter_scene`, :func:`aircraft_scene`, :func:`scene_for`;
@@ -12,6 +18,16 @@ Nothing in the library imports this package except :mod:`robodyn.cli`.
 
 from __future__ import annotations
 
+from robodyn.viz.plots import (
+    plot_contact_forces,
+    plot_performance,
+    plot_poles,
+    plot_rotor_speeds,
+    plot_tracking,
+    plot_trajectory,
+    save,
+    style,
+)
 from robodyn.viz.scene import (
     Scene,
     Shape,
@@ -24,4 +40,6 @@ from robodyn.viz.scene import (
 from robodyn.viz.viewer import LiveController, Viewer, export_html
 
 __all__ = ["LiveController", "Scene", "Shape", "Viewer", "aircraft_scene", "export_html",
-           "load_mesh", "multicopter_scene", "robot_scene", "scene_for"]
+           "load_mesh", "multicopter_scene", "plot_contact_forces", "plot_performance",
+           "plot_poles", "plot_rotor_speeds", "plot_tracking", "plot_trajectory", "robot_scene",
+           "save", "scene_for", "style"]
