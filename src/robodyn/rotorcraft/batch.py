@@ -27,6 +27,7 @@ from robodyn._checks import as_array
 from robodyn.errors import InputError, SimulationError
 from robodyn.rotorcraft import _control_kernels as CK
 from robodyn.rotorcraft import _kernels as K
+from robodyn.rotorcraft import _lanes
 from robodyn.rotorcraft.trajectories import NREF, ref_eval
 from robodyn.rotorcraft.vehicle import Multirotor
 from robodyn.rotorcraft.wind import Wind
@@ -141,16 +142,29 @@ class RolloutResult:
     u: np.ndarray
 
 
+KERNELS = ("auto", "lanes", "rows")
+LANES_MIN = 16  # "auto" runs batches of at least this many quadrotors on the lane kernel
+
+
 def rollout(vehicle: Multirotor, controller, x0: ArrayLike, t_final: float,
             substeps: int = 2, wind: Wind | None = None, wind_dt: float = 0.01,
-            log_every: int = 1, parallel: bool | None = None) -> RolloutResult:
+            log_every: int = 1, parallel: bool | None = None,
+            kernel: str = "auto") -> RolloutResult:
     """Closed-loop simulation of N vehicles in one compiled loop.
 
     The controller runs at ``controller.rate`` (zero-order hold); each control period is
     integrated by ``substeps`` RKMK4 steps. ``x0`` (nx,) or (N, nx). ``log_every`` control
     steps are logged (0: only the final state). ``parallel`` defaults to N > 1.
+    ``kernel``: ``"rows"`` steps one vehicle at a time (any rotor count); ``"lanes"``
+    (quadrotors) runs blocks of vehicles as SIMD lanes, structure of arrays, the same
+    arithmetic to round-off; ``"auto"`` picks lanes for batches of ≥ 16 quadrotors.
     Raises SimulationError if a state becomes non-finite.
     """
+    if kernel not in KERNELS:
+        raise InputError(f"unknown kernel {kernel!r}; choose one of: {', '.join(KERNELS)}")
+    if kernel == "lanes" and vehicle.n_rotors != _lanes.NR:
+        raise InputError(f"the lane kernel needs {_lanes.NR} rotors, the vehicle has "
+                         f"{vehicle.n_rotors}")
     kinds = (CK.GEOMETRIC, CK.CASCADE, CK.THRUST_VECTOR)
     if getattr(controller, "kind", None) not in kinds or getattr(controller, "vehicle",
                                                                  None) is None:
@@ -184,13 +198,27 @@ def rollout(vehicle: Multirotor, controller, x0: ArrayLike, t_final: float,
     ref = controller.reference
     X = X0.copy()
     Ul = np.zeros((N, vehicle.nu))
-    args = (X, Ul, nsteps, dtc, int(substeps), controller.kind, controller.gains, ref.kind,
-            ref.data, a.A, a.P, a.lo, a.hi, a.mode, W, float(wind_dt), vehicle._geo, vehicle._sc,
-            vehicle._J, vehicle._Jinv, int(log_every), Xo, Uo)
     Xo[0] = X0
     if parallel is None:
         parallel = N > 1
-    (_rollout_parallel if parallel else _rollout_serial)(*args)
+    if kernel == "auto":
+        kernel = "lanes" if vehicle.n_rotors == _lanes.NR and N >= LANES_MIN else "rows"
+    if kernel == "lanes":
+        prm = _lanes.pack_params(vehicle._geo, vehicle._sc, vehicle._J, vehicle._Jinv)
+        (_lanes.rollout_parallel if parallel else _lanes.rollout_serial)(
+            X, Ul, nsteps, dtc, int(substeps), controller.kind, controller.gains, ref.kind,
+            ref.data, a.A, a.P, a.lo, a.hi, a.mode, W, float(wind_dt), prm, int(log_every),
+            Xo, Uo)
+        if not np.isfinite(X).all():
+            # a sub-step turned by more than the attitude series covers (or it diverged):
+            # the row kernel decides
+            X[:] = X0
+            kernel = "rows"
+    if kernel == "rows":
+        args = (X, Ul, nsteps, dtc, int(substeps), controller.kind, controller.gains,
+                ref.kind, ref.data, a.A, a.P, a.lo, a.hi, a.mode, W, float(wind_dt),
+                vehicle._geo, vehicle._sc, vehicle._J, vehicle._Jinv, int(log_every), Xo, Uo)
+        (_rollout_parallel if parallel else _rollout_serial)(*args)
     if log_every == 0:
         Xo[1], Uo[0] = X, Ul
     if not np.isfinite(Xo[-1]).all():
