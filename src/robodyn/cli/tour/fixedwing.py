@@ -140,16 +140,10 @@ def run(ctx) -> list[tuple[str, str]]:
         ax.set_ylabel("north [m]")
         fig.savefig(ctx.out / "fixedwing_loiter_track.png", dpi=90)
         plt.close(fig)
-        Vs = np.linspace(perf.stall_speed * 1.001, perf.max_level_speed * 1.05, 80)
-        c = fw.level_flight(ac, Vs)
-        fig, ax = plt.subplots(figsize=(6, 3.5))
-        ax.plot(Vs, c["power_required"], label="P required")
-        ax.plot(Vs, c["power_available"], label="P available")
-        ax.set_xlabel("V [m/s]")
-        ax.set_ylabel("W")
-        ax.legend()
-        fig.savefig(ctx.out / "fixedwing_power.png", dpi=90)
-        plt.close(fig)
+        from robodyn.viz import plots
+
+        plots.save(plots.plot_performance(ac), ctx.out / "fixedwing_power.png")
+        plots.save(plots.plot_poles(m), ctx.out / "fixedwing_poles.png")
     except ImportError:
         pass
     return [
