@@ -191,6 +191,20 @@ def test_cone_margin_of_the_planar_robot_is_mu_fn_minus_ft(ex3_run):
     np.testing.assert_array_equal(again.lines[1].get_ydata(), bottom.lines[1].get_ydata())
 
 
+def test_cone_margin_of_anymal_in_3d():
+    from robodyn.sim.legged import ANYMAL_FEET, anymal
+
+    run = anymal("stand", duration=0.05)
+    F = run.trajectory["contact_force"]                # (N, 4, 3) in the world frame
+    bottom = P.plot_contact_forces(run, mu=0.6).axes[1]
+    assert [ln.get_label() for ln in _data_lines(bottom)] == list(ANYMAL_FEET)
+    for i in range(4):
+        want = 0.6 * F[:, i, 2] - np.hypot(F[:, i, 0], F[:, i, 1])
+        np.testing.assert_allclose(bottom.lines[i].get_ydata(), want, rtol=0, atol=1e-12)
+    low = min(np.nanmin(bottom.lines[i].get_ydata()) for i in range(4))
+    assert low == pytest.approx(run.metrics["cone_margin"], abs=1e-9) and low > 0
+
+
 def test_cone_margin_in_3d_on_a_tilted_plane_and_open_contacts():
     from robodyn.sim import Trajectory
 

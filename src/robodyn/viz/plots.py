@@ -30,6 +30,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import sys
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
@@ -179,9 +180,8 @@ def _known_names(system, what: str, ncols: int) -> list[tuple[str, str | None]] 
             tq = [(n, "N m" if u == "rad/s" else "N") for n, u in vn]
             return [tq[i] for i in np.asarray(system.actuated)]
         return None
-    from robodyn.rotorcraft.vehicle import Multirotor
-
-    if isinstance(system, Multirotor):
+    vehicle_mod = sys.modules.get("robodyn.rotorcraft.vehicle")   # no Multirotor without it
+    if vehicle_mod is not None and isinstance(system, vehicle_mod.Multirotor):
         if what == "x":
             return list(_MULTIROTOR_X) + [(f"ω_rotor,{i + 1}", "rad/s")
                                           for i in range(system.nm)]
