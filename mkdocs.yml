@@ -30,7 +30,7 @@ nav:
   - "Rotorcraft (L8-L10, exercise 4)": rotorcraft.md
   - "Fixed-wing (L11-L13, exercise 5)": fixedwing.md
   - "Seeing it":
-      - "3D viewer": viewer.md
+      - "Plots and 3D viewer": viewer.md
   - Benchmarks: benchmarks.md
   - Architecture: architecture.md
   - "API reference":
