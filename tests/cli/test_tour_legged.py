@@ -42,3 +42,17 @@ def test_tour_legged_numbers(tmp_path, capsys):
         m = re.search(r'__VISER_EMBED_DATA__="([^"]+)"', html)
         raw = base64.b64decode(m.group(1))
         assert body in zstandard.ZstdDecompressor().decompressobj().decompress(raw[8:])
+
+
+def test_tour_replays_are_skipped_without_the_viewer(tmp_path, monkeypatch):
+    """The README's install has no viz extra: the tour must run on without viser."""
+    import importlib.util
+
+    from robodyn.cli.tour import Context
+    from robodyn.cli.tour._animate import animate
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "viser" else real(name, *a))
+    assert animate(Context(out=tmp_path), object(), None, "x.html") is None
+    assert not (tmp_path / "x.html").exists()
