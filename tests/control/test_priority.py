@@ -52,7 +52,7 @@ def test_strict_priority_keeps_the_higher_task_exact(name, irb, panda, rng):
     # the lower task is optimal within the null space of the higher one
     N = np.eye(model.nv) - np.linalg.pinv(r1.A) @ r1.A
     r2 = lo.velocity(model, q)
-    z = np.linalg.lstsq(r2.A @ N, r2.b - r2.A @ np.linalg.pinv(r1.A) @ r1.b, rcond=None)[0]
+    z = np.linalg.lstsq(r2.A @ N, r2.b - r2.A @ np.linalg.pinv(r1.A) @ r1.b, rcond=1e-10)[0]
     ref = np.linalg.pinv(r1.A) @ r1.b + N @ z
     assert np.allclose(r2.A @ qd, r2.A @ ref, atol=1e-9)
     # with equal priority the higher task is *not* exact (the conflict is real)
