@@ -35,7 +35,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.linalg import lapack
 
-from robodyn.control.wbc.qp import _DAQP_STATUS, _SOLVE, check_solver
+from robodyn.control.wbc.qp import (
+    _DAQP_STATUS,
+    _SOLVE,
+    available_solvers,
+    check_solver,
+    solve_qp,
+)
 from robodyn.errors import (
     ConvergenceError,
     InfeasibleError,
@@ -48,6 +54,7 @@ __all__ = ["HQPResult", "HierarchicalQP", "Level", "LevelReport", "solve_hierarc
 
 ON_INFEASIBLE = ("raise", "report")
 _INF = 1e30
+_KEPT_MARGIN = 1e-9
 # DAQP settings, tried in turn: eps_prox > 0 runs proximal-point iterations (exact minimizers
 # of a singular H); primal_tol bounds the violation of inactive rows (1e-10 gave false
 # "infeasible" exits on degenerate levels)
@@ -279,7 +286,11 @@ class HierarchicalQP:
                     if need_qp:
                         if M is None:
                             M, r0 = np.zeros((0, r)), np.zeros(0)
-                        z = self._level_qp(L, M, r0, N, x, Ck, uk)
+                        z = None
+                        if L.hard and M.shape[0] and self.solver == "daqp":
+                            z = self._hard_qp(L, M, r0, N, x, Ck, uk)
+                        if z is None:
+                            z = self._level_qp(L, M, r0, N, x, Ck, uk)
                         if p == 0 and M.shape[0] and self.solver == "daqp":
                             z = _refine(M, r0, z, Ck @ N, uk - Ck @ x, ftol)
                         x_new = x + N @ z
@@ -309,6 +320,25 @@ class HierarchicalQP:
         return HQPResult(x=x, levels=reports, solver=self.solver,
                          nullspace_dim=nullspace_dim, qp_calls=qp_calls)
 
+    def _hard_qp(self, L, M, r0, N, x, Ck, uk):
+        """A hard level as what it must be: min ½‖z‖² s.t. M z = r0 and every inequality
+        (its own and the kept ones) hard — a strictly convex QP that DAQP solves exactly,
+        with no slack variables. None when infeasible (the slack formulation then says by
+        how much)."""
+        r = N.shape[1]
+        G = np.concatenate((L.C, Ck)) @ N
+        h = np.concatenate((L.d - L.C @ x, np.maximum(uk - Ck @ x, 0.0)))
+        h = h + _KEPT_MARGIN * (1.0 + np.abs(h))
+        try:
+            res = solve_qp(self._eye_r(r), np.zeros(r), A_eq=M, b_eq=r0, G=G, h=h,
+                           solver="daqp")
+        except (InfeasibleError, ConvergenceError):
+            return None
+        return res.x
+
+    def _eye_r(self, r: int) -> np.ndarray:
+        return self._eye[:r, :r]
+
     def _level_qp(self, L, M, r0, N, x, Ck, uk):
         """The level's QP over (w, z): H = blockdiag(I, MᵀM + εI), f = (0, −Mᵀ r0), ε the
         regularization (DAQP; the others take the singular H as it is).
@@ -336,11 +366,25 @@ class HierarchicalQP:
     def _qp(self, H, f, Cs, hs, G, h, name):
         """min ½zᵀHz + fᵀz + ½‖w‖²  s.t.  Cs z − w ≤ hs, w ≥ 0, G z ≤ h; returns z."""
         p, r = Cs.shape[0], H.shape[0]
-        h = np.maximum(h, 0.0)  # z = 0 stays feasible where x* is off a kept bound by rounding
+        # z = 0 stays feasible where x* is off a kept bound by rounding; the 1e-9 margin keeps
+        # dependent rows active at one point (a friction pyramid at zero force) from making
+        # the active-set solvers report a false infeasibility
+        h = np.maximum(h, 0.0) + _KEPT_MARGIN * (1.0 + np.abs(h))
         if Cs.size == 0:
             Cs = np.zeros((p, r))
         if self.solver == "daqp":
-            return self._daqp(H, f, Cs, hs, G, h, name)
+            try:
+                return self._daqp(H, f, Cs, hs, G, h, name)
+            except ConvergenceError:
+                if "quadprog" not in available_solvers():
+                    raise
+                # DAQP's false "infeasible" on a degenerate level: quadprog (Goldfarb-Idnani
+                # with proximal iterations) as the fallback, on the same problem
+                return self._generic(H, f, Cs, hs, G, h, name, "quadprog")
+        return self._generic(H, f, Cs, hs, G, h, name, self.solver)
+
+    def _generic(self, H, f, Cs, hs, G, h, name, solver):
+        p, r = Cs.shape[0], H.shape[0]
         Hf = np.zeros((p + r, p + r))
         Hf[:p, :p] = np.eye(p)
         Hf[p:, p:] = H
@@ -352,7 +396,7 @@ class HierarchicalQP:
         Gf[2 * p:, p:] = G
         hf = np.concatenate((hs, np.zeros(p), h))
         try:
-            v, _ = _SOLVE[self.solver](Hf, ff, np.zeros((0, p + r)), np.zeros(0), Gf, hf)
+            v, _ = _SOLVE[solver](Hf, ff, np.zeros((0, p + r)), np.zeros(0), Gf, hf)
         except (InfeasibleError, ConvergenceError) as e:
             raise ConvergenceError(f"level {name!r}: {e}") from e
         return v[p:]
