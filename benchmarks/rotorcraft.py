@@ -12,10 +12,11 @@ geometric controller at 100 Hz with RotorPy's SE3Control gains, a simulated step
   RKMK4 on SO(3) with 2 sub-steps of 5 ms; also with 10 sub-steps of 1 ms);
 - robodyn through ``robodyn.sim.simulate`` (Python-level vehicle and controller objects,
   RK4 at 5 ms), for reference;
-- batched: 1,000 vehicles from starts scattered by 5 cm, ``rollout`` with numba ``prange``
-  (and on one thread); RotorPy's batched torch ``simulate_batch`` on the same starts, with
-  its default adaptive ``dopri5`` and its fixed-step ``rk4`` (skipped, with a note, when
-  torch, torchdiffeq or roma is missing: ``pip install robodyn[bench]``).
+- batched: 1,000 vehicles from starts scattered by 5 cm, ``rollout`` on its lane kernel
+  (numba ``prange`` over blocks of vehicles, and on one thread) and on its row kernel;
+  RotorPy's batched torch ``simulate_batch`` on the same starts, with its default adaptive
+  ``dopri5`` and its fixed-step ``rk4`` (skipped, with a note, when torch, torchdiffeq or
+  roma is missing: ``pip install robodyn[bench]``).
 
 A ratio above 1 means robodyn is faster.
 """
@@ -161,7 +162,6 @@ def rotorpy_batched(quick: bool) -> dict:
         steps = run()
         out[integ] = N * steps / best_of(run, 1 if quick else 2)
     return out
-    return out
 
 
 def robodyn_numbers(quick: bool) -> dict:
@@ -188,12 +188,16 @@ def robodyn_numbers(quick: bool) -> dict:
     rng = np.random.default_rng(0)
     X0 = np.array([v.hover_state((1.0, 0, 0) + 0.05 * rng.normal(size=3)) for _ in range(N)])
     Tb = 2.0 if quick else 10.0
-    rc.rollout(v, ctrl, X0[:8], 0.1, log_every=0)
-    rc.rollout(v, ctrl, X0[:8], 0.1, log_every=0, parallel=False)
+    for kern in ("lanes", "rows"):  # compile / load the caches
+        rc.rollout(v, ctrl, X0[:40], 0.1, log_every=0, kernel=kern)
+        rc.rollout(v, ctrl, X0[:40], 0.1, log_every=0, parallel=False, kernel=kern)
     wall = best_of(lambda: rc.rollout(v, ctrl, X0, Tb, log_every=0), 3)
     out["batch"] = N * Tb * RATE / wall
-    wall = best_of(lambda: rc.rollout(v, ctrl, X0, Tb, log_every=0, parallel=False), 2)
+    wall = best_of(lambda: rc.rollout(v, ctrl, X0, Tb, log_every=0, parallel=False), 3)
     out["batch_serial"] = N * Tb * RATE / wall
+    wall = best_of(lambda: rc.rollout(v, ctrl, X0, Tb, log_every=0, parallel=False,
+                                      kernel="rows"), 2)
+    out["batch_rows"] = N * Tb * RATE / wall
     out["N"] = N
     return out
 
@@ -247,10 +251,12 @@ def table(rd: dict, rp: dict) -> str:
         return f"**{v / ref5:,.0f}×** | {v / ref4:,.0f}×"
 
     rows += [
-        f"| robodyn batch, RKMK4 2 × 5 ms, parallel | {rd['batch']:,.0f} | "
-        f"{ratios(rd['batch'])} |",
-        f"| robodyn batch, RKMK4 2 × 5 ms, one thread | {rd['batch_serial']:,.0f} | "
-        f"{ratios(rd['batch_serial'])} |",
+        f"| robodyn batch, lane kernel (SIMD over vehicles), RKMK4 2 × 5 ms, parallel | "
+        f"{rd['batch']:,.0f} | {ratios(rd['batch'])} |",
+        f"| robodyn batch, lane kernel, RKMK4 2 × 5 ms, one thread | "
+        f"{rd['batch_serial']:,.0f} | {ratios(rd['batch_serial'])} |",
+        f"| robodyn batch, row kernel (one vehicle at a time), one thread | "
+        f"{rd['batch_rows']:,.0f} | {ratios(rd['batch_rows'])} |",
         "",
         f"Tracking error in the second half of the run: robodyn {rd['err'] * 1e3:.2f} mm, "
         f"RotorPy {rp['err'] * 1e3:.2f} mm (single vehicle). numba threads: "
@@ -274,7 +280,9 @@ def write_docs(text: str, env: str) -> None:
         "vehicles from starts scattered by 5 cm: RotorPy's torch `simulate_batch` (its "
         "`BatchedMultirotor`, `BatchedSE3Control`, batched circle and IMU; collision checks "
         "off) against robodyn's `rollout`, which steps every vehicle through controller, "
-        "allocation and integrator inside one numba kernel (`prange` over vehicles).\n\n"
+        "allocation and integrator inside numba kernels: for quadrotors the lane kernel "
+        "(blocks of 128 vehicles as SIMD lanes, structure of arrays, `prange` over blocks), "
+        "and the row kernel (one vehicle after another) it falls back to.\n\n"
         f"Environment: {env}.\n\n{text}\n"
     )
     write_section(SECTION, body, DOCS)

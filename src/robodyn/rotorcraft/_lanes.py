@@ -25,7 +25,7 @@ from robodyn.rotorcraft import _kernels as K
 from robodyn.rotorcraft.allocation import PRIORITIZED, allocate_speeds
 from robodyn.rotorcraft.trajectories import NREF, ref_eval
 
-L = 128  # lanes per block
+L = 64  # lanes per block
 NR = 4  # rotors (quadrotors only)
 NXL = 17  # state rows of a block
 NDL = 16  # tangent rows
@@ -33,6 +33,8 @@ NPRM = 64  # packed parameters: geo (4 × 8), sc (14), J (9), Jinv (9)
 SC0, J0, JI0 = 32, 32 + K.NSC, 32 + K.NSC + 9
 A_SERIES = 3.0
 CHUNK = 512  # control steps per reference table
+_FM = {"contract"}  # fused multiply-adds (no reassociation)
+_SIXTH, _TWELFTH = 1.0 / 6.0, 1.0 / 12.0  # products, not divisions, in the lanes
 
 
 def pack_params(geo: np.ndarray, sc: np.ndarray, J: np.ndarray, Jinv: np.ndarray) -> np.ndarray:
@@ -40,7 +42,7 @@ def pack_params(geo: np.ndarray, sc: np.ndarray, J: np.ndarray, Jinv: np.ndarray
     return np.concatenate([geo.ravel(), sc, J.ravel(), Jinv.ravel()])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
 def _half_angle(a):
     """(cos(a/2), sin(a/2)/a) by their Taylor series in z = a²/4 (13 terms, Horner)."""
     z = 0.25 * a * a
@@ -73,11 +75,12 @@ def _half_angle(a):
     return c, 0.5 * s
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _rotor(prm, o, u, os_, c20, c21, c22, pz, vax, vay, vaz, wx, wy, wz, wmin, wmax, mf, tau, b,
-           d, R, gef, krd):
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _rotor(prm, o, u, os_, c20, c21, c22, pz, vax, vay, vaz, wx, wy, wz, cst, ge):
     """Force, moment about the CoM and motor rate of the rotor whose geometry is prm[o : o + 8]
-    (the loop body of ``_kernels._rates_row``; selects as blends, so the lanes have no branch)."""
+    (the loop body of ``_kernels._rates_row``; selects as blends, so the lanes have no branch;
+    ``ge`` is a compile-time constant at every call)."""
+    _, _, b, d, wmin, wmax, krd, mf, itau, R = cst
     rxi, ryi, rzi = prm[o], prm[o + 1], prm[o + 2]
     nx_, ny_, nz_ = prm[o + 3], prm[o + 4], prm[o + 5]
     spin, eta = prm[o + 6], prm[o + 7]
@@ -85,10 +88,11 @@ def _rotor(prm, o, u, os_, c20, c21, c22, pz, vax, vay, vaz, wx, wy, wz, wmin, w
     om = mf * os_ + (1.0 - mf) * cu
     w2_ = eta * om * om
     T = b * w2_
-    hz = pz + c20 * rxi + c21 * ryi + c22 * rzi
-    # hz ≤ 0: R / (4 · 5e-324) = inf → the cap
-    ratio = gef * np.minimum(R / (4.0 * np.maximum(hz, 5e-324)), K.GE_MAX_RATIO)
-    T = T / (1.0 - ratio * ratio)
+    if ge:
+        hz = pz + c20 * rxi + c21 * ryi + c22 * rzi
+        # hz ≤ 0: R / (4 · 5e-324) = inf → the cap
+        ratio = np.minimum(R / (4.0 * np.maximum(hz, 5e-324)), K.GE_MAX_RATIO)
+        T = T / (1.0 - ratio * ratio)
     Fx, Fy, Fz = T * nx_, T * ny_, T * nz_
     hx = vax + wy * rzi - wz * ryi
     hy = vay + wz * rxi - wx * rzi
@@ -100,166 +104,168 @@ def _rotor(prm, o, u, os_, c20, c21, c22, pz, vax, vay, vaz, wx, wy, wz, wmin, w
     Fz += k * (hh - dn * nz_)
     q = -spin * d * w2_
     return (Fx, Fy, Fz, ryi * Fz - rzi * Fy + q * nx_, rzi * Fx - rxi * Fz + q * ny_,
-            rxi * Fy - ryi * Fx + q * nz_, (cu - os_) / tau)
+            rxi * Fy - ryi * Fx + q * nz_, (cu - os_) * itau)
 
 
-@njit(cache=True, error_model="numpy")
-def _rates_lanes(X, Kd, Uc, w0, w1, w2, prm):
-    """Kd ← f(X, Uc) for every lane (the arithmetic of ``_kernels._rates_row``)."""
-    m, g, b, d = prm[SC0 + K.M], prm[SC0 + K.G], prm[SC0 + K.B], prm[SC0 + K.D]
-    wmin, wmax, krd = prm[SC0 + K.WMIN], prm[SC0 + K.WMAX], prm[SC0 + K.KRD]
-    motors = prm[SC0 + K.NM] > 0.0
-    mf = 1.0 if motors else 0.0  # selects as arithmetic blends (branch-free lanes)
-    tau = prm[SC0 + K.TAU] if motors else 1.0
-    gef = 1.0 if prm[SC0 + K.GE] > 0.0 else 0.0
-    R = prm[SC0 + K.RADIUS]
-    cdx, cdy, cdz = prm[SC0 + K.CDX], prm[SC0 + K.CDY], prm[SC0 + K.CDZ]
-    J00, J01, J02, J10, J11, J12, J20, J21, J22 = (prm[J0], prm[J0 + 1], prm[J0 + 2],
-                                                   prm[J0 + 3], prm[J0 + 4], prm[J0 + 5],
-                                                   prm[J0 + 6], prm[J0 + 7], prm[J0 + 8])
-    I00, I01, I02, I10, I11, I12, I20, I21, I22 = (prm[JI0], prm[JI0 + 1], prm[JI0 + 2],
-                                                   prm[JI0 + 3], prm[JI0 + 4], prm[JI0 + 5],
-                                                   prm[JI0 + 6], prm[JI0 + 7], prm[JI0 + 8])
-    for v in range(L):
-        c00, c01, c02, c10, c11, c12, c20, c21, c22 = K._rot(X[3 * L + v], X[4 * L + v],
-                                                             X[5 * L + v], X[6 * L + v])
-        wx, wy, wz = X[10 * L + v], X[11 * L + v], X[12 * L + v]
-        vx, vy, vz = X[7 * L + v], X[8 * L + v], X[9 * L + v]
-        pz = X[2 * L + v]
-        ax, ay, az = vx - w0, vy - w1, vz - w2
-        vax = c00 * ax + c10 * ay + c20 * az
-        vay = c01 * ax + c11 * ay + c21 * az
-        vaz = c02 * ax + c12 * ay + c22 * az
-        fx = fy = fz = 0.0
-        mx = my = mz = 0.0
-        Fx, Fy, Fz, Mx, My, Mz, Kd[12 * L + v] = _rotor(
-            prm, 0, Uc[0 * L + v], X[13 * L + v], c20, c21, c22, pz, vax, vay, vaz, wx,
-            wy, wz, wmin, wmax, mf, tau, b, d, R, gef, krd)
-        fx += Fx
-        fy += Fy
-        fz += Fz
-        mx += Mx
-        my += My
-        mz += Mz
-        Fx, Fy, Fz, Mx, My, Mz, Kd[13 * L + v] = _rotor(
-            prm, 8, Uc[1 * L + v], X[14 * L + v], c20, c21, c22, pz, vax, vay, vaz, wx,
-            wy, wz, wmin, wmax, mf, tau, b, d, R, gef, krd)
-        fx += Fx
-        fy += Fy
-        fz += Fz
-        mx += Mx
-        my += My
-        mz += Mz
-        Fx, Fy, Fz, Mx, My, Mz, Kd[14 * L + v] = _rotor(
-            prm, 16, Uc[2 * L + v], X[15 * L + v], c20, c21, c22, pz, vax, vay, vaz, wx,
-            wy, wz, wmin, wmax, mf, tau, b, d, R, gef, krd)
-        fx += Fx
-        fy += Fy
-        fz += Fz
-        mx += Mx
-        my += My
-        mz += Mz
-        Fx, Fy, Fz, Mx, My, Mz, Kd[15 * L + v] = _rotor(
-            prm, 24, Uc[3 * L + v], X[16 * L + v], c20, c21, c22, pz, vax, vay, vaz, wx,
-            wy, wz, wmin, wmax, mf, tau, b, d, R, gef, krd)
-        fx += Fx
-        fy += Fy
-        fz += Fz
-        mx += Mx
-        my += My
-        mz += Mz
-        sp = math.sqrt(vax * vax + vay * vay + vaz * vaz)
-        fx -= cdx * sp * vax
-        fy -= cdy * sp * vay
-        fz -= cdz * sp * vaz
-        Kd[v] = vx
-        Kd[L + v] = vy
-        Kd[2 * L + v] = vz
-        Kd[3 * L + v] = wx
-        Kd[4 * L + v] = wy
-        Kd[5 * L + v] = wz
-        Kd[6 * L + v] = (c00 * fx + c01 * fy + c02 * fz) / m
-        Kd[7 * L + v] = (c10 * fx + c11 * fy + c12 * fz) / m
-        Kd[8 * L + v] = (c20 * fx + c21 * fy + c22 * fz) / m - g
-        hx = J00 * wx + J01 * wy + J02 * wz
-        hy = J10 * wx + J11 * wy + J12 * wz
-        hz = J20 * wx + J21 * wy + J22 * wz
-        tx = mx - (wy * hz - wz * hy)
-        ty = my - (wz * hx - wx * hz)
-        tz = mz - (wx * hy - wy * hx)
-        Kd[9 * L + v] = I00 * tx + I01 * ty + I02 * tz
-        Kd[10 * L + v] = I10 * tx + I11 * ty + I12 * tz
-        Kd[11 * L + v] = I20 * tx + I21 * ty + I22 * tz
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _consts(prm):
+    """The scalars of ``_rates_core``, read (and inverted) once per block pass."""
+    mf = 1.0 if prm[SC0 + K.NM] > 0.0 else 0.0
+    itau = 1.0 / prm[SC0 + K.TAU] if mf > 0.0 else 0.0
+    return (1.0 / prm[SC0 + K.M], prm[SC0 + K.G], prm[SC0 + K.B], prm[SC0 + K.D],
+            prm[SC0 + K.WMIN], prm[SC0 + K.WMAX], prm[SC0 + K.KRD], mf, itau, prm[SC0 + K.RADIUS])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _oplus_lane(X, v, h, d0, d1, d2, d3, d4, d5, Out):
-    """Out[r, ξ] of lane v ← X ⊕ h (d0 … d5) (position and attitude rows)."""
-    Out[v] = X[v] + h * d0
-    Out[L + v] = X[L + v] + h * d1
-    Out[2 * L + v] = X[2 * L + v] + h * d2
-    a0, a1, a2 = h * d3, h * d4, h * d5
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _rates_core(prm, cst, ge, pz, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz, o0, o1, o2, o3, u0, u1,
+                u2, u3, w0, w1, w2):
+    """The tangent rate (16 numbers) of one lane's state (``_kernels._rates_row``)."""
+    im, g = cst[0], cst[1]
+    c00, c01, c02, c10, c11, c12, c20, c21, c22 = K._rot(qw, qx, qy, qz)
+    ax, ay, az = vx - w0, vy - w1, vz - w2
+    vax = c00 * ax + c10 * ay + c20 * az
+    vay = c01 * ax + c11 * ay + c21 * az
+    vaz = c02 * ax + c12 * ay + c22 * az
+    fx, fy, fz, mx, my, mz, m0 = _rotor(prm, 0, u0, o0, c20, c21, c22, pz, vax, vay, vaz, wx, wy,
+                                        wz, cst, ge)
+    Fx, Fy, Fz, Mx, My, Mz, m1 = _rotor(prm, 8, u1, o1, c20, c21, c22, pz, vax, vay, vaz, wx, wy,
+                                        wz, cst, ge)
+    fx, fy, fz, mx, my, mz = fx + Fx, fy + Fy, fz + Fz, mx + Mx, my + My, mz + Mz
+    Fx, Fy, Fz, Mx, My, Mz, m2 = _rotor(prm, 16, u2, o2, c20, c21, c22, pz, vax, vay, vaz, wx,
+                                        wy, wz, cst, ge)
+    fx, fy, fz, mx, my, mz = fx + Fx, fy + Fy, fz + Fz, mx + Mx, my + My, mz + Mz
+    Fx, Fy, Fz, Mx, My, Mz, m3 = _rotor(prm, 24, u3, o3, c20, c21, c22, pz, vax, vay, vaz, wx,
+                                        wy, wz, cst, ge)
+    fx, fy, fz, mx, my, mz = fx + Fx, fy + Fy, fz + Fz, mx + Mx, my + My, mz + Mz
+    sp = math.sqrt(vax * vax + vay * vay + vaz * vaz)
+    fx -= prm[SC0 + K.CDX] * sp * vax
+    fy -= prm[SC0 + K.CDY] * sp * vay
+    fz -= prm[SC0 + K.CDZ] * sp * vaz
+    hx = prm[J0] * wx + prm[J0 + 1] * wy + prm[J0 + 2] * wz
+    hy = prm[J0 + 3] * wx + prm[J0 + 4] * wy + prm[J0 + 5] * wz
+    hz = prm[J0 + 6] * wx + prm[J0 + 7] * wy + prm[J0 + 8] * wz
+    tx = mx - (wy * hz - wz * hy)
+    ty = my - (wz * hx - wx * hz)
+    tz = mz - (wx * hy - wy * hx)
+    return (vx, vy, vz, wx, wy, wz,
+            (c00 * fx + c01 * fy + c02 * fz) * im,
+            (c10 * fx + c11 * fy + c12 * fz) * im,
+            (c20 * fx + c21 * fy + c22 * fz) * im - g,
+            prm[JI0] * tx + prm[JI0 + 1] * ty + prm[JI0 + 2] * tz,
+            prm[JI0 + 3] * tx + prm[JI0 + 4] * ty + prm[JI0 + 5] * tz,
+            prm[JI0 + 6] * tx + prm[JI0 + 7] * ty + prm[JI0 + 8] * tz,
+            m0, m1, m2, m3)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _store(Kd, v, r):
+    """Kd[:, v] ← the 16 rates r (rows with compile-time offsets)."""
+    Kd[v], Kd[L + v], Kd[2 * L + v], Kd[3 * L + v] = r[0], r[1], r[2], r[3]
+    Kd[4 * L + v], Kd[5 * L + v], Kd[6 * L + v], Kd[7 * L + v] = r[4], r[5], r[6], r[7]
+    Kd[8 * L + v], Kd[9 * L + v], Kd[10 * L + v], Kd[11 * L + v] = r[8], r[9], r[10], r[11]
+    Kd[12 * L + v], Kd[13 * L + v], Kd[14 * L + v], Kd[15 * L + v] = r[12], r[13], r[14], r[15]
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _rates_lane(X, Uc, v, w0, w1, w2, prm, cst, ge, Kd):
+    r = _rates_core(prm, cst, ge, X[2 * L + v], X[3 * L + v], X[4 * L + v], X[5 * L + v],
+                    X[6 * L + v], X[7 * L + v], X[8 * L + v], X[9 * L + v], X[10 * L + v],
+                    X[11 * L + v], X[12 * L + v], X[13 * L + v], X[14 * L + v],
+                    X[15 * L + v], X[16 * L + v], Uc[v], Uc[L + v], Uc[2 * L + v],
+                    Uc[3 * L + v], w0, w1, w2)
+    _store(Kd, v, r)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _rates_lanes(X, Uc, w0, w1, w2, prm, Kd):
+    """Kd ← f(X, Uc) for every lane (the first RKMK4 stage); one loop per ground-effect case,
+    so that the lanes have no branch."""
+    cst = _consts(prm)
+    if prm[SC0 + K.GE] > 0.0:
+        for v in range(L):
+            _rates_lane(X, Uc, v, w0, w1, w2, prm, cst, True, Kd)
+    else:
+        for v in range(L):
+            _rates_lane(X, Uc, v, w0, w1, w2, prm, cst, False, Kd)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _qstep(w, x, y, z, a0, a1, a2):
+    """ξ ⊗ exp(a) normalized (``_kernels._oplus_row``); NaN beyond |a| = A_SERIES."""
     a = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
     c, s = _half_angle(a)
     c += math.sqrt(np.minimum(A_SERIES - a, 0.0))  # + 0, or NaN beyond the series' range
     bw, bx, by, bz = c, s * a0, s * a1, s * a2
-    w, x, y, z = X[3 * L + v], X[4 * L + v], X[5 * L + v], X[6 * L + v]
     ow = w * bw - x * bx - y * by - z * bz
     ox = w * bx + x * bw + y * bz - z * by
     oy = w * by - x * bz + y * bw + z * bx
     oz = w * bz + x * by - y * bx + z * bw
     n = 1.0 / math.sqrt(ow * ow + ox * ox + oy * oy + oz * oz)
-    Out[3 * L + v] = ow * n
-    Out[4 * L + v] = ox * n
-    Out[5 * L + v] = oy * n
-    Out[6 * L + v] = oz * n
+    return ow * n, ox * n, oy * n, oz * n
 
 
-@njit(cache=True, error_model="numpy")
-def _stage_lanes(X, Kd, h, Out):
-    """Out ← X ⊕ h Kd (``_kernels._oplus_row``)."""
-    for v in range(L):
-        _oplus_lane(X, v, h, Kd[v], Kd[L + v], Kd[2 * L + v], Kd[3 * L + v], Kd[4 * L + v],
-                    Kd[5 * L + v], Out)
-        for k in range(7, NXL):
-            Out[k * L + v] = X[k * L + v] + h * Kd[(k - 1) * L + v]
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _stage_lane(X, Kp, c, Uc, v, w0, w1, w2, prm, cst, ge, Kd):
+    th0, th1, th2 = c * Kp[3 * L + v], c * Kp[4 * L + v], c * Kp[5 * L + v]
+    qw, qx, qy, qz = _qstep(X[3 * L + v], X[4 * L + v], X[5 * L + v], X[6 * L + v],
+                            th0, th1, th2)
+    r = _rates_core(prm, cst, ge, X[2 * L + v] + c * Kp[2 * L + v], qw, qx, qy, qz,
+                    X[7 * L + v] + c * Kp[6 * L + v], X[8 * L + v] + c * Kp[7 * L + v],
+                    X[9 * L + v] + c * Kp[8 * L + v], X[10 * L + v] + c * Kp[9 * L + v],
+                    X[11 * L + v] + c * Kp[10 * L + v], X[12 * L + v] + c * Kp[11 * L + v],
+                    X[13 * L + v] + c * Kp[12 * L + v], X[14 * L + v] + c * Kp[13 * L + v],
+                    X[15 * L + v] + c * Kp[14 * L + v], X[16 * L + v] + c * Kp[15 * L + v],
+                    Uc[v], Uc[L + v], Uc[2 * L + v], Uc[3 * L + v], w0, w1, w2)
+    _store(Kd, v, r)
+    # J_r⁻¹(θ) ω ≈ ω + ½ θ×ω + 1/12 θ×(θ×ω)
+    e0, e1, e2 = r[3], r[4], r[5]
+    c0 = th1 * e2 - th2 * e1
+    c1 = th2 * e0 - th0 * e2
+    c2 = th0 * e1 - th1 * e0
+    cc0 = th1 * c2 - th2 * c1
+    cc1 = th2 * c0 - th0 * c2
+    cc2 = th0 * c1 - th1 * c0
+    Kd[3 * L + v] = e0 + 0.5 * c0 + cc0 * _TWELFTH
+    Kd[4 * L + v] = e1 + 0.5 * c1 + cc1 * _TWELFTH
+    Kd[5 * L + v] = e2 + 0.5 * c2 + cc2 * _TWELFTH
 
 
-@njit(cache=True, error_model="numpy")
-def _dexpinv_lanes(Kp, c, Kd):
-    """Kd[3:6] ← J_r⁻¹(θ) Kd[3:6] with θ = c Kp[3:6] (``_kernels._dexpinv_row``)."""
-    for v in range(L):
-        th0, th1, th2 = c * Kp[3 * L + v], c * Kp[4 * L + v], c * Kp[5 * L + v]
-        w0, w1, w2 = Kd[3 * L + v], Kd[4 * L + v], Kd[5 * L + v]
-        c0 = th1 * w2 - th2 * w1
-        c1 = th2 * w0 - th0 * w2
-        c2 = th0 * w1 - th1 * w0
-        cc0 = th1 * c2 - th2 * c1
-        cc1 = th2 * c0 - th0 * c2
-        cc2 = th0 * c1 - th1 * c0
-        Kd[3 * L + v] = w0 + 0.5 * c0 + cc0 / 12.0
-        Kd[4 * L + v] = w1 + 0.5 * c1 + cc1 / 12.0
-        Kd[5 * L + v] = w2 + 0.5 * c2 + cc2 / 12.0
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _stage_rates_lanes(X, Kp, c, Uc, w0, w1, w2, prm, Kd):
+    """Kd ← dexp⁻¹(θ) f(X ⊕ θ) with θ = c Kp: a later RKMK4 stage, state and rate in one pass
+    (``_kernels._oplus_row``, ``_rates_row``, ``_dexpinv_row``)."""
+    cst = _consts(prm)
+    if prm[SC0 + K.GE] > 0.0:
+        for v in range(L):
+            _stage_lane(X, Kp, c, Uc, v, w0, w1, w2, prm, cst, True, Kd)
+    else:
+        for v in range(L):
+            _stage_lane(X, Kp, c, Uc, v, w0, w1, w2, prm, cst, False, Kd)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def _final_lanes(X, K1, K2, K3, K4, h, Out):
     """Out ← X ⊕ h (K1 + 2 K2 + 2 K3 + K4) / 6 (the RKMK4 update)."""
     for v in range(L):
-        d = (K1[v] + 2.0 * K2[v] + 2.0 * K3[v] + K4[v]) / 6.0
-        d1 = (K1[L + v] + 2.0 * K2[L + v] + 2.0 * K3[L + v] + K4[L + v]) / 6.0
-        d2 = (K1[2 * L + v] + 2.0 * K2[2 * L + v] + 2.0 * K3[2 * L + v] + K4[2 * L + v]) / 6.0
-        d3 = (K1[3 * L + v] + 2.0 * K2[3 * L + v] + 2.0 * K3[3 * L + v] + K4[3 * L + v]) / 6.0
-        d4 = (K1[4 * L + v] + 2.0 * K2[4 * L + v] + 2.0 * K3[4 * L + v] + K4[4 * L + v]) / 6.0
-        d5 = (K1[5 * L + v] + 2.0 * K2[5 * L + v] + 2.0 * K3[5 * L + v] + K4[5 * L + v]) / 6.0
-        _oplus_lane(X, v, h, d, d1, d2, d3, d4, d5, Out)
+        d0 = (K1[v] + 2.0 * K2[v] + 2.0 * K3[v] + K4[v]) * _SIXTH
+        d1 = (K1[L + v] + 2.0 * K2[L + v] + 2.0 * K3[L + v] + K4[L + v]) * _SIXTH
+        d2 = (K1[2 * L + v] + 2.0 * K2[2 * L + v] + 2.0 * K3[2 * L + v] + K4[2 * L + v]) * _SIXTH
+        d3 = (K1[3 * L + v] + 2.0 * K2[3 * L + v] + 2.0 * K3[3 * L + v] + K4[3 * L + v]) * _SIXTH
+        d4 = (K1[4 * L + v] + 2.0 * K2[4 * L + v] + 2.0 * K3[4 * L + v] + K4[4 * L + v]) * _SIXTH
+        d5 = (K1[5 * L + v] + 2.0 * K2[5 * L + v] + 2.0 * K3[5 * L + v] + K4[5 * L + v]) * _SIXTH
+        Out[v] = X[v] + h * d0
+        Out[L + v] = X[L + v] + h * d1
+        Out[2 * L + v] = X[2 * L + v] + h * d2
+        (Out[3 * L + v], Out[4 * L + v], Out[5 * L + v],
+         Out[6 * L + v]) = _qstep(X[3 * L + v], X[4 * L + v], X[5 * L + v], X[6 * L + v],
+                                  h * d3, h * d4, h * d5)
         for k in range(7, NXL):
             j = (k - 1) * L + v
             Out[k * L + v] = X[k * L + v] + h * ((K1[j] + 2.0 * K2[j] + 2.0 * K3[j] + K4[j])
-                                                 / 6.0)
+                                                 * _SIXTH)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def _geometric_lanes(X, g, ref, cpsi, spsi, prm, Uw):
     """Uw ← the wrench of ``_control_kernels.wrench_geometric`` for every lane."""
     m, grav = prm[SC0 + K.M], prm[SC0 + K.G]
@@ -328,7 +334,7 @@ def _geometric_lanes(X, g, ref, cpsi, spsi, prm, Uw):
                          - (J20 * c0 + J21 * c1 + J22 * c2))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def _alloc_lanes(Uw, A, P, lo, hi, amode, Uc, flag):
     """Uc ← √(A⁺ U) where that is the exact, unsaturated allocation (``_unsaturated``), or
     √clip(A⁺ U) (``clip``); flag[v] = 1 where the full prioritized allocation is needed."""
@@ -371,7 +377,7 @@ def _alloc_lanes(Uw, A, P, lo, hi, amode, Uc, flag):
         flag[v] = np.float64(bad) + (1.0 - np.float64(exact))  # ≠ 0: the full allocation
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def _block(X, Ul, b0, s0, ns, tab, dtc, nsub, kind, gains, A, P, lo, hi, amode, wind, wdt,
            prm, log_every, X_out, U_out):
     """Vehicles b0 … b0 + L − 1 (those < N) through control steps s0 … s0 + ns − 1."""
@@ -423,16 +429,10 @@ def _block(X, Ul, b0, s0, ns, tab, dtc, nsub, kind, gains, A, P, lo, hi, amode, 
         for q in range(nsub):
             kw = min(int((t + q * h) / wdt + 1e-9), nw - 1)
             w0, w1, w2 = wind[kw, 0], wind[kw, 1], wind[kw, 2]
-            _rates_lanes(S, K1, Uc, w0, w1, w2, prm)
-            _stage_lanes(S, K1, 0.5 * h, Y)
-            _rates_lanes(Y, K2, Uc, w0, w1, w2, prm)
-            _dexpinv_lanes(K1, 0.5 * h, K2)
-            _stage_lanes(S, K2, 0.5 * h, Y)
-            _rates_lanes(Y, K3, Uc, w0, w1, w2, prm)
-            _dexpinv_lanes(K2, 0.5 * h, K3)
-            _stage_lanes(S, K3, h, Y)
-            _rates_lanes(Y, K4, Uc, w0, w1, w2, prm)
-            _dexpinv_lanes(K3, h, K4)
+            _rates_lanes(S, Uc, w0, w1, w2, prm, K1)
+            _stage_rates_lanes(S, K1, 0.5 * h, Uc, w0, w1, w2, prm, K2)
+            _stage_rates_lanes(S, K2, 0.5 * h, Uc, w0, w1, w2, prm, K3)
+            _stage_rates_lanes(S, K3, h, Uc, w0, w1, w2, prm, K4)
             _final_lanes(S, K1, K2, K3, K4, h, Y)
             S, Y = Y, S
         if log_every > 0 and (s + 1) % log_every == 0:
@@ -449,13 +449,13 @@ def _block(X, Ul, b0, s0, ns, tab, dtc, nsub, kind, gains, A, P, lo, hi, amode, 
             Ul[b0 + v, k] = Uc[k * L + v]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def _ref_table(rkind, rdata, s0, ns, dtc, tab):
     for j in range(ns):
         ref_eval(rkind, rdata, (s0 + j) * dtc, tab[j])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def rollout_serial(X, Ul, nsteps, dtc, nsub, kind, gains, rkind, rdata, A, P, lo, hi, amode,
                    wind, wdt, prm, log_every, X_out, U_out):
     """All vehicles of X (N, nx) through nsteps control steps, block after block."""
