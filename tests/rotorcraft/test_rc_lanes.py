@@ -94,7 +94,10 @@ def test_lanes_fast_spin_falls_back_to_rows():
     lanes = rollout(v, ctrl, X0, 1.0, kernel="lanes")
     rows = rollout(v, ctrl, X0, 1.0, kernel="rows")
     assert np.isfinite(lanes.x).all()
-    assert np.array_equal(lanes.x, rows.x)
+    assert np.array_equal(lanes.x[:, 3], rows.x[:, 3])  # that vehicle ran on the row kernel
+    np.testing.assert_allclose(lanes.x, rows.x, rtol=0, atol=1e-9)
+    assert np.array_equal(rollout(v, ctrl, X0, 1.0, kernel="lanes", log_every=0).x[-1],
+                          lanes.x[-1])
 
 
 def test_lanes_kernel_choice_is_checked():

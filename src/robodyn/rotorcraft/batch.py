@@ -203,22 +203,27 @@ def rollout(vehicle: Multirotor, controller, x0: ArrayLike, t_final: float,
         parallel = N > 1
     if kernel == "auto":
         kernel = "lanes" if vehicle.n_rotors == _lanes.NR and N >= LANES_MIN else "rows"
+    rargs = (controller.kind, controller.gains, ref.kind, ref.data, a.A, a.P, a.lo, a.hi,
+             a.mode, W, float(wind_dt))
     if kernel == "lanes":
         prm = _lanes.pack_params(vehicle._geo, vehicle._sc, vehicle._J, vehicle._Jinv)
         (_lanes.rollout_parallel if parallel else _lanes.rollout_serial)(
-            X, Ul, nsteps, dtc, int(substeps), controller.kind, controller.gains, ref.kind,
-            ref.data, a.A, a.P, a.lo, a.hi, a.mode, W, float(wind_dt), prm, int(log_every),
-            Xo, Uo)
-        if not np.isfinite(X).all():
+            X, Ul, nsteps, dtc, int(substeps), *rargs, prm, int(log_every), Xo, Uo)
+        redo = np.flatnonzero(~np.isfinite(X).all(axis=1))
+        if redo.size:
             # a sub-step turned by more than the attitude series covers (or it diverged):
-            # the row kernel decides
-            X[:] = X0
-            kernel = "rows"
-    if kernel == "rows":
-        args = (X, Ul, nsteps, dtc, int(substeps), controller.kind, controller.gains,
-                ref.kind, ref.data, a.A, a.P, a.lo, a.hi, a.mode, W, float(wind_dt),
-                vehicle._geo, vehicle._sc, vehicle._J, vehicle._Jinv, int(log_every), Xo, Uo)
-        (_rollout_parallel if parallel else _rollout_serial)(*args)
+            # those vehicles again on the row kernel, which decides
+            Xr, Ulr = np.ascontiguousarray(X0[redo]), np.zeros((redo.size, vehicle.nu))
+            Xor, Uor = np.empty((nlog + 1, redo.size, vehicle.nx)), np.empty((nlog, redo.size,
+                                                                               vehicle.nu))
+            Xor[0] = Xr
+            _rollout_serial(Xr, Ulr, nsteps, dtc, int(substeps), *rargs, vehicle._geo,
+                            vehicle._sc, vehicle._J, vehicle._Jinv, int(log_every), Xor, Uor)
+            X[redo], Ul[redo], Xo[:, redo], Uo[:, redo] = Xr, Ulr, Xor, Uor
+    else:
+        (_rollout_parallel if parallel else _rollout_serial)(
+            X, Ul, nsteps, dtc, int(substeps), *rargs, vehicle._geo, vehicle._sc, vehicle._J,
+            vehicle._Jinv, int(log_every), Xo, Uo)
     if log_every == 0:
         Xo[1], Uo[0] = X, Ul
     if not np.isfinite(Xo[-1]).all():
