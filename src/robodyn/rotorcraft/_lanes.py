@@ -2,15 +2,23 @@
 
 Vehicles run in blocks of ``L`` lanes. A block's state is a flat array, component k of lane v
 at ``k * L + v`` (17 rows: r, ξ, v, ω, 4 motor speeds; the motor rows are padding without
-motor dynamics). Every stage is one loop over the lanes whose body is scalar code with
-compile-time row offsets, so LLVM vectorizes it; the few functions called per sub-step take
-whole blocks, not rows. The arithmetic is that of ``_kernels`` (``_rates_row``, the RKMK4 step),
-``_control_kernels.wrench_geometric`` and the unsaturated allocation, term by term, except
-for cos(a/2) and sin(a/2)/a of the attitude update, which are their Taylor series to 1e-17
-for a = h |δθ| ≤ ``A_SERIES`` (beyond it, a sub-step rotating by more than 3 rad, the state is
-set to NaN and :func:`robodyn.rotorcraft.batch.rollout` reruns the batch on the row kernel).
-A saturated allocation or a non-geometric controller is computed per lane with the
-``_control_kernels`` functions themselves.
+motor dynamics). Every pass is one loop over the lanes whose body is branch-free scalar code
+with compile-time row offsets, so LLVM vectorizes it: per RKMK4 sub-step, the first stage's
+rates, three passes that form the stage state x ⊕ c k and its rates and dexp⁻¹ together, and
+the update; per control step the geometric controller and the unsaturated allocation.
+Parameters come as one flat vector (:func:`pack_params`). The arithmetic is that of
+``_kernels`` (``_rates_row``, ``rkmk4_rows``), ``_control_kernels.wrench_geometric`` and
+``allocation._unsaturated`` term by term, to round-off: multiply-adds are fused, divisions by
+constants are products with reciprocals, and cos(a/2), sin(a/2)/a of the attitude update are
+their Taylor series (error < 1e-18 for a = h |δθ| ≤ ``A_SERIES``; beyond it, a sub-step
+turning by more than 1 rad, the lane's state becomes NaN and
+:func:`robodyn.rotorcraft.batch.rollout` reruns that vehicle on the row kernel). Ground effect,
+rotor and frame drag have their own loop, so the plain model pays nothing for them. A
+saturated allocation or a non-geometric controller is computed per lane with the
+``allocation`` and ``_control_kernels`` functions themselves.
+
+numba's cache of this module is not invalidated by edits of ``_kernels``,
+``_control_kernels`` or ``allocation``: delete ``__pycache__/_lanes*.nb[ic]`` after those.
 """
 
 from __future__ import annotations
@@ -31,7 +39,7 @@ NXL = 17  # state rows of a block
 NDL = 16  # tangent rows
 NPRM = 64  # packed parameters: geo (4 × 8), sc (14), J (9), Jinv (9)
 SC0, J0, JI0 = 32, 32 + K.NSC, 32 + K.NSC + 9
-A_SERIES = 3.0
+A_SERIES = 1.0  # rad per sub-step (200 rad/s at 5 ms)
 CHUNK = 512  # control steps per reference table
 _FM = {"contract"}  # fused multiply-adds (no reassociation)
 _SIXTH, _TWELFTH = 1.0 / 6.0, 1.0 / 12.0  # products, not divisions, in the lanes
@@ -44,22 +52,11 @@ def pack_params(geo: np.ndarray, sc: np.ndarray, J: np.ndarray, Jinv: np.ndarray
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
 def _half_angle(a):
-    """(cos(a/2), sin(a/2)/a) by their Taylor series in z = a²/4 (13 terms, Horner)."""
+    """(cos(a/2), sin(a/2)/a) by their Taylor series in z = a²/4 (7 terms, Horner; the first
+    term left out is below 1e-18 for a ≤ A_SERIES)."""
     z = 0.25 * a * a
-    c = 1.0 - z * 0.0015384615384615385
-    s = 1.0 - z * 0.0014245014245014246
-    c = 1.0 - z * 0.0018115942028985507 * c
-    s = 1.0 - z * 0.0016666666666666668 * s
-    c = 1.0 - z * 0.0021645021645021645 * c
-    s = 1.0 - z * 0.001976284584980237 * s
-    c = 1.0 - z * 0.002631578947368421 * c
-    s = 1.0 - z * 0.002380952380952381 * s
-    c = 1.0 - z * 0.0032679738562091504 * c
-    s = 1.0 - z * 0.0029239766081871343 * s
-    c = 1.0 - z * 0.004166666666666667 * c
-    s = 1.0 - z * 0.003676470588235294 * s
-    c = 1.0 - z * 0.005494505494505495 * c
-    s = 1.0 - z * 0.004761904761904762 * s
+    c = 1.0 - z * 0.005494505494505495
+    s = 1.0 - z * 0.004761904761904762
     c = 1.0 - z * 0.007575757575757576 * c
     s = 1.0 - z * 0.00641025641025641 * s
     c = 1.0 - z * 0.011111111111111112 * c
@@ -76,11 +73,11 @@ def _half_angle(a):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
-def _rotor(prm, o, u, os_, c20, c21, c22, pz, vax, vay, vaz, wx, wy, wz, cst, ge):
+def _rotor(prm, o, u, os_, c20, c21, c22, pz, vax, vay, vaz, wx, wy, wz, cst, aero):
     """Force, moment about the CoM and motor rate of the rotor whose geometry is prm[o : o + 8]
     (the loop body of ``_kernels._rates_row``; selects as blends, so the lanes have no branch;
-    ``ge`` is a compile-time constant at every call)."""
-    _, _, b, d, wmin, wmax, krd, mf, itau, R = cst
+    ``aero`` — ground effect, rotor drag — is a compile-time constant at every call)."""
+    _, _, b, d, wmin, wmax, krd, mf, itau, R, gef = cst
     rxi, ryi, rzi = prm[o], prm[o + 1], prm[o + 2]
     nx_, ny_, nz_ = prm[o + 3], prm[o + 4], prm[o + 5]
     spin, eta = prm[o + 6], prm[o + 7]
@@ -88,20 +85,21 @@ def _rotor(prm, o, u, os_, c20, c21, c22, pz, vax, vay, vaz, wx, wy, wz, cst, ge
     om = mf * os_ + (1.0 - mf) * cu
     w2_ = eta * om * om
     T = b * w2_
-    if ge:
+    if aero:
         hz = pz + c20 * rxi + c21 * ryi + c22 * rzi
-        # hz ≤ 0: R / (4 · 5e-324) = inf → the cap
-        ratio = np.minimum(R / (4.0 * np.maximum(hz, 5e-324)), K.GE_MAX_RATIO)
+        # hz ≤ 0: R / (4 · 5e-324) = inf → the cap; without ground effect T / 1
+        ratio = gef * np.minimum(R / (4.0 * np.maximum(hz, 5e-324)), K.GE_MAX_RATIO)
         T = T / (1.0 - ratio * ratio)
     Fx, Fy, Fz = T * nx_, T * ny_, T * nz_
-    hx = vax + wy * rzi - wz * ryi
-    hy = vay + wz * rxi - wx * rzi
-    hh = vaz + wx * ryi - wy * rxi
-    dn = hx * nx_ + hy * ny_ + hh * nz_
-    k = -krd * om * eta
-    Fx += k * (hx - dn * nx_)
-    Fy += k * (hy - dn * ny_)
-    Fz += k * (hh - dn * nz_)
+    if aero:
+        hx = vax + wy * rzi - wz * ryi
+        hy = vay + wz * rxi - wx * rzi
+        hh = vaz + wx * ryi - wy * rxi
+        dn = hx * nx_ + hy * ny_ + hh * nz_
+        k = -krd * om * eta
+        Fx += k * (hx - dn * nx_)
+        Fy += k * (hy - dn * ny_)
+        Fz += k * (hh - dn * nz_)
     q = -spin * d * w2_
     return (Fx, Fy, Fz, ryi * Fz - rzi * Fy + q * nx_, rzi * Fx - rxi * Fz + q * ny_,
             rxi * Fy - ryi * Fx + q * nz_, (cu - os_) * itau)
@@ -112,12 +110,21 @@ def _consts(prm):
     """The scalars of ``_rates_core``, read (and inverted) once per block pass."""
     mf = 1.0 if prm[SC0 + K.NM] > 0.0 else 0.0
     itau = 1.0 / prm[SC0 + K.TAU] if mf > 0.0 else 0.0
+    gef = 1.0 if prm[SC0 + K.GE] > 0.0 else 0.0
     return (1.0 / prm[SC0 + K.M], prm[SC0 + K.G], prm[SC0 + K.B], prm[SC0 + K.D],
-            prm[SC0 + K.WMIN], prm[SC0 + K.WMAX], prm[SC0 + K.KRD], mf, itau, prm[SC0 + K.RADIUS])
+            prm[SC0 + K.WMIN], prm[SC0 + K.WMAX], prm[SC0 + K.KRD], mf, itau, prm[SC0 + K.RADIUS],
+            gef)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
-def _rates_core(prm, cst, ge, pz, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz, o0, o1, o2, o3, u0, u1,
+def _aero(prm):
+    """Whether ground effect, rotor drag or frame drag is on (else the plain lane loop)."""
+    return (prm[SC0 + K.GE] > 0.0 or prm[SC0 + K.KRD] != 0.0 or prm[SC0 + K.CDX] != 0.0
+            or prm[SC0 + K.CDY] != 0.0 or prm[SC0 + K.CDZ] != 0.0)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _rates_core(prm, cst, aero, pz, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz, o0, o1, o2, o3, u0, u1,
                 u2, u3, w0, w1, w2):
     """The tangent rate (16 numbers) of one lane's state (``_kernels._rates_row``)."""
     im, g = cst[0], cst[1]
@@ -127,20 +134,21 @@ def _rates_core(prm, cst, ge, pz, qw, qx, qy, qz, vx, vy, vz, wx, wy, wz, o0, o1
     vay = c01 * ax + c11 * ay + c21 * az
     vaz = c02 * ax + c12 * ay + c22 * az
     fx, fy, fz, mx, my, mz, m0 = _rotor(prm, 0, u0, o0, c20, c21, c22, pz, vax, vay, vaz, wx, wy,
-                                        wz, cst, ge)
+                                        wz, cst, aero)
     Fx, Fy, Fz, Mx, My, Mz, m1 = _rotor(prm, 8, u1, o1, c20, c21, c22, pz, vax, vay, vaz, wx, wy,
-                                        wz, cst, ge)
+                                        wz, cst, aero)
     fx, fy, fz, mx, my, mz = fx + Fx, fy + Fy, fz + Fz, mx + Mx, my + My, mz + Mz
     Fx, Fy, Fz, Mx, My, Mz, m2 = _rotor(prm, 16, u2, o2, c20, c21, c22, pz, vax, vay, vaz, wx,
-                                        wy, wz, cst, ge)
+                                        wy, wz, cst, aero)
     fx, fy, fz, mx, my, mz = fx + Fx, fy + Fy, fz + Fz, mx + Mx, my + My, mz + Mz
     Fx, Fy, Fz, Mx, My, Mz, m3 = _rotor(prm, 24, u3, o3, c20, c21, c22, pz, vax, vay, vaz, wx,
-                                        wy, wz, cst, ge)
+                                        wy, wz, cst, aero)
     fx, fy, fz, mx, my, mz = fx + Fx, fy + Fy, fz + Fz, mx + Mx, my + My, mz + Mz
-    sp = math.sqrt(vax * vax + vay * vay + vaz * vaz)
-    fx -= prm[SC0 + K.CDX] * sp * vax
-    fy -= prm[SC0 + K.CDY] * sp * vay
-    fz -= prm[SC0 + K.CDZ] * sp * vaz
+    if aero:
+        sp = math.sqrt(vax * vax + vay * vay + vaz * vaz)
+        fx -= prm[SC0 + K.CDX] * sp * vax
+        fy -= prm[SC0 + K.CDY] * sp * vay
+        fz -= prm[SC0 + K.CDZ] * sp * vaz
     hx = prm[J0] * wx + prm[J0 + 1] * wy + prm[J0 + 2] * wz
     hy = prm[J0 + 3] * wx + prm[J0 + 4] * wy + prm[J0 + 5] * wz
     hz = prm[J0 + 6] * wx + prm[J0 + 7] * wy + prm[J0 + 8] * wz
@@ -167,8 +175,8 @@ def _store(Kd, v, r):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
-def _rates_lane(X, Uc, v, w0, w1, w2, prm, cst, ge, Kd):
-    r = _rates_core(prm, cst, ge, X[2 * L + v], X[3 * L + v], X[4 * L + v], X[5 * L + v],
+def _rates_lane(X, Uc, v, w0, w1, w2, prm, cst, aero, Kd):
+    r = _rates_core(prm, cst, aero, X[2 * L + v], X[3 * L + v], X[4 * L + v], X[5 * L + v],
                     X[6 * L + v], X[7 * L + v], X[8 * L + v], X[9 * L + v], X[10 * L + v],
                     X[11 * L + v], X[12 * L + v], X[13 * L + v], X[14 * L + v],
                     X[15 * L + v], X[16 * L + v], Uc[v], Uc[L + v], Uc[2 * L + v],
@@ -178,10 +186,10 @@ def _rates_lane(X, Uc, v, w0, w1, w2, prm, cst, ge, Kd):
 
 @njit(cache=True, error_model="numpy", fastmath=_FM)
 def _rates_lanes(X, Uc, w0, w1, w2, prm, Kd):
-    """Kd ← f(X, Uc) for every lane (the first RKMK4 stage); one loop per ground-effect case,
-    so that the lanes have no branch."""
+    """Kd ← f(X, Uc) for every lane (the first RKMK4 stage); one loop with aerodynamic effects
+    and one without, so that the lanes have no branch."""
     cst = _consts(prm)
-    if prm[SC0 + K.GE] > 0.0:
+    if _aero(prm):
         for v in range(L):
             _rates_lane(X, Uc, v, w0, w1, w2, prm, cst, True, Kd)
     else:
@@ -205,11 +213,11 @@ def _qstep(w, x, y, z, a0, a1, a2):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
-def _stage_lane(X, Kp, c, Uc, v, w0, w1, w2, prm, cst, ge, Kd):
+def _stage_lane(X, Kp, c, Uc, v, w0, w1, w2, prm, cst, aero, Kd):
     th0, th1, th2 = c * Kp[3 * L + v], c * Kp[4 * L + v], c * Kp[5 * L + v]
     qw, qx, qy, qz = _qstep(X[3 * L + v], X[4 * L + v], X[5 * L + v], X[6 * L + v],
                             th0, th1, th2)
-    r = _rates_core(prm, cst, ge, X[2 * L + v] + c * Kp[2 * L + v], qw, qx, qy, qz,
+    r = _rates_core(prm, cst, aero, X[2 * L + v] + c * Kp[2 * L + v], qw, qx, qy, qz,
                     X[7 * L + v] + c * Kp[6 * L + v], X[8 * L + v] + c * Kp[7 * L + v],
                     X[9 * L + v] + c * Kp[8 * L + v], X[10 * L + v] + c * Kp[9 * L + v],
                     X[11 * L + v] + c * Kp[10 * L + v], X[12 * L + v] + c * Kp[11 * L + v],
@@ -235,7 +243,7 @@ def _stage_rates_lanes(X, Kp, c, Uc, w0, w1, w2, prm, Kd):
     """Kd ← dexp⁻¹(θ) f(X ⊕ θ) with θ = c Kp: a later RKMK4 stage, state and rate in one pass
     (``_kernels._oplus_row``, ``_rates_row``, ``_dexpinv_row``)."""
     cst = _consts(prm)
-    if prm[SC0 + K.GE] > 0.0:
+    if _aero(prm):
         for v in range(L):
             _stage_lane(X, Kp, c, Uc, v, w0, w1, w2, prm, cst, True, Kd)
     else:
