@@ -56,3 +56,18 @@ def test_tour_replays_are_skipped_without_the_viewer(tmp_path, monkeypatch):
                         lambda name, *a: None if name == "viser" else real(name, *a))
     assert animate(Context(out=tmp_path), object(), None, "x.html") is None
     assert not (tmp_path / "x.html").exists()
+
+
+def test_legged_chapter_without_example_robot_data(tmp_path, capsys, monkeypatch):
+    """Without example-robot-data the chapter still runs exercise 3 and says how to get ANYmal."""
+    import robodyn.model.robots as robots
+    from robodyn.errors import ModelFileError
+
+    def missing():
+        raise ModelFileError("example-robot-data is not installed")
+
+    monkeypatch.setattr(robots, "anymal_c", missing)
+    assert main(["tour", "--chapter", "legged", "--quick", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "skipped: example-robot-data is not installed" in out and "robodyn[robots]" in out
+    assert "ex3 wall force [N]" in summary_rows(out)

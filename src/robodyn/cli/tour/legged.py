@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from robodyn.cli.tour._animate import animate
+from robodyn.errors import ModelFileError
 from robodyn.sim import legged
 
 
@@ -43,6 +44,15 @@ def run(ctx) -> list[tuple[str, str]]:
                 ("ex3 wall force [N]", f"{wall.metrics['wall_force']:.4f}")]
     # -- ANYmal C ----------------------------------------------------------------------
     ctx.echo("\n  ANYmal C (example-robot-data), μ = 0.6, torque limits from the URDF")
+    try:
+        from robodyn.model.robots import anymal_c
+
+        anymal_c()
+    except ModelFileError as exc:
+        ctx.echo(f"    skipped: {exc} (pip install 'robodyn[robots]')")
+        for p in _plots(ctx, circ, wall, {}):
+            ctx.echo(f"    plot: {p}")
+        return numbers
     runs = {}
     for motion, d in (("height", 2.0), ("circle", 2.0), ("three-legs", 3.0), ("walk", 6.4)):
         if ctx.quick and motion != "circle":
@@ -114,7 +124,8 @@ def _plots(ctx, circ, wall, runs) -> list[str]:
     fig.savefig(p, dpi=100)
     plt.close(fig)
     out.append(str(p))
-
+    if not runs:
+        return out
     walk = runs.get("walk")
     fig, ax = plt.subplots(1, 4 if walk else 3, figsize=(18 if walk else 14, 3.8))
     c = runs["circle"]
