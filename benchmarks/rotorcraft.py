@@ -36,6 +36,7 @@ import numpy as np
 import robodyn
 import robodyn.rotorcraft as rc
 from _report import write_section
+from robodyn.rotorcraft._lanes import L as LANES
 
 DOCS = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
 SECTION = "## Rotorcraft"
@@ -281,7 +282,8 @@ def write_docs(text: str, env: str) -> None:
         "`BatchedMultirotor`, `BatchedSE3Control`, batched circle and IMU; collision checks "
         "off) against robodyn's `rollout`, which steps every vehicle through controller, "
         "allocation and integrator inside numba kernels: for quadrotors the lane kernel "
-        "(blocks of 128 vehicles as SIMD lanes, structure of arrays, `prange` over blocks), "
+        f"(blocks of {LANES} vehicles as SIMD lanes, structure of arrays, `prange` over "
+        "blocks), "
         "and the row kernel (one vehicle after another) it falls back to.\n\n"
         f"Environment: {env}.\n\n{text}\n"
     )
