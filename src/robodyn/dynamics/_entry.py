@@ -145,6 +145,12 @@ def _idle_core() -> bool:
         return True
 
 
+def parallel(B: int) -> bool:
+    """Whether a batch of B states runs on all threads (else serially: the block kernels)."""
+    return ((PARALLEL == "always" or (PARALLEL == "auto" and _idle_core()))
+            and B >= PARALLEL_MIN and numba.get_num_threads() > 1)
+
+
 def run_batch(many, many_par, B: int, *args) -> int:
     """Run B states: serially, or in chunks of ``CHUNK`` states on every thread when B is
     large and a core is free (chunks handed out dynamically).
@@ -154,8 +160,7 @@ def run_batch(many, many_par, B: int, *args) -> int:
     benchmark machine, every parallel batch took ≈ 16 ms whatever its size (1.6 µs per
     Panda state against 0.27 µs serially), hence the load check.
     """
-    par = PARALLEL == "always" or (PARALLEL == "auto" and _idle_core())
-    if par and B >= PARALLEL_MIN and numba.get_num_threads() > 1:
+    if parallel(B):
         nc = max(2, B // CHUNK)
         old = numba.set_parallel_chunksize(1)
         try:

@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from robodyn.kinematics._core import SC_BIG, _sincos, _sincos1  # noqa: F401 (re-exported)
 from robodyn.model.model import (
     F_ARMATURE,
     F_AXIS,
@@ -153,53 +154,66 @@ def joint_transform(P, o, kind, q, iq):
 
     T_λi = T_placement · T_joint(q): a rotation about (revolute) or translation along
     (prismatic) the unit axis, or (r, ξ) for a free joint (ξ normalized). A principal
-    axis ±e_k mixes two columns of the placement rotation.
+    axis ±e_k mixes two columns of the placement rotation. sin and cos come from the
+    kinematics' branch-free ``_sincos1`` (libm's past |q| = 1e5 and for NaN), which the
+    batch kernels evaluate in SIMD lanes: single and batched calls give the same bits.
     """
-    e00, e01, e02 = P[o + 6], P[o + 7], P[o + 8]
-    e10, e11, e12 = P[o + 9], P[o + 10], P[o + 11]
-    e20, e21, e22 = P[o + 12], P[o + 13], P[o + 14]
-    t0, t1, t2 = P[o + 15], P[o + 16], P[o + 17]
+    q0 = q[iq] if kind != K_FIXED else 0.0
+    q1 = q2 = q3 = q4 = q5 = q6 = 0.0
+    s = 0.0
+    c = 1.0
+    if kind == K_FREE:
+        q1, q2, q3, q4, q5, q6 = q[iq + 1], q[iq + 2], q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]
+    elif kind != K_FIXED and kind != K_PRI:
+        s, c = _sincos1(q0)
+    return joint_core(kind, P[o + 1], P[o + 6], P[o + 7], P[o + 8], P[o + 9], P[o + 10],
+                      P[o + 11], P[o + 12], P[o + 13], P[o + 14], P[o + 15], P[o + 16],
+                      P[o + 17], P[o + 18], P[o + 19], P[o + 20], c, s,
+                      q0, q1, q2, q3, q4, q5, q6)
+
+
+@njit(**IOPTS)
+def joint_core(kind, sg, e00, e01, e02, e10, e11, e12, e20, e21, e22, t0, t1, t2,
+               x, y, z, c, s, q0, q1, q2, q3, q4, q5, q6):
+    """joint_transform on scalars: placement E, t, axis (x, y, z), axis sign sg, the joint
+    angle's c = cos, s = sin (revolute), q0 (prismatic: the displacement) or q0 … q6
+    (free: r, ξ). Branches on ``kind`` only, so with ``kind`` a constant it is straight-line
+    code that a loop over the states of a batch vectorizes."""
     if kind == K_RZ:
-        th = q[iq]
-        c, s = np.cos(th), np.sin(th) * P[o + 1]
+        s = s * sg
         return (c * e00 + s * e01, c * e01 - s * e00, e02,
                 c * e10 + s * e11, c * e11 - s * e10, e12,
                 c * e20 + s * e21, c * e21 - s * e20, e22, t0, t1, t2)
     if kind == K_RX:
-        th = q[iq]
-        c, s = np.cos(th), np.sin(th) * P[o + 1]
+        s = s * sg
         return (e00, c * e01 + s * e02, c * e02 - s * e01,
                 e10, c * e11 + s * e12, c * e12 - s * e11,
                 e20, c * e21 + s * e22, c * e22 - s * e21, t0, t1, t2)
     if kind == K_RY:
-        th = q[iq]
-        c, s = np.cos(th), np.sin(th) * P[o + 1]
+        s = s * sg
         return (c * e00 - s * e02, e01, c * e02 + s * e00,
                 c * e10 - s * e12, e11, c * e12 + s * e10,
                 c * e20 - s * e22, e21, c * e22 + s * e20, t0, t1, t2)
     if kind == K_FIXED:
         return e00, e01, e02, e10, e11, e12, e20, e21, e22, t0, t1, t2
     if kind == K_PRI:
-        d = q[iq]
-        x, y, z = P[o + 18] * d, P[o + 19] * d, P[o + 20] * d
+        d = q0
+        x, y, z = x * d, y * d, z * d
         return (e00, e01, e02, e10, e11, e12, e20, e21, e22,
                 t0 + e00 * x + e01 * y + e02 * z, t1 + e10 * x + e11 * y + e12 * z,
                 t2 + e20 * x + e21 * y + e22 * z)
     if kind == K_REV:
-        th = q[iq]
-        c, s = np.cos(th), np.sin(th)
-        x, y, z = P[o + 18], P[o + 19], P[o + 20]
         t = 1.0 - c
         r00, r01, r02 = c + t * x * x, t * x * y - s * z, t * x * z + s * y
         r10, r11, r12 = t * x * y + s * z, c + t * y * y, t * y * z - s * x
         r20, r21, r22 = t * x * z - s * y, t * y * z + s * x, c + t * z * z
-    else:  # free: r = q[iq : iq + 3], ξ = q[iq + 3 : iq + 7] (w, x, y, z)
-        w, x, y, z = q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]
+    else:  # free: r = (q0, q1, q2), ξ = (q3, q4, q5, q6) (w, x, y, z)
+        w, x, y, z = q3, q4, q5, q6
         s = 2.0 / (w * w + x * x + y * y + z * z)
         r00, r01, r02 = 1 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y)
         r10, r11, r12 = s * (x * y + w * z), 1 - s * (x * x + z * z), s * (y * z - w * x)
         r20, r21, r22 = s * (x * z - w * y), s * (y * z + w * x), 1 - s * (x * x + y * y)
-        x, y, z = q[iq], q[iq + 1], q[iq + 2]
+        x, y, z = q0, q1, q2
         t0 += e00 * x + e01 * y + e02 * z
         t1 += e10 * x + e11 * y + e12 * z
         t2 += e20 * x + e21 * y + e22 * z
@@ -222,9 +236,14 @@ def store12(w, b, c00, c01, c02, c10, c11, c12, c20, c21, c22, p0, p1, p2):
 @njit(**IOPTS)
 def free_lin_axes(P, o, c00, c01, c02, c10, c11, c12, c20, c21, c22):
     """Rows of R = Eᵀ C (the joint rotation of a free joint): S_lin = Rᵀ, column k = row k of R."""
-    e00, e01, e02 = P[o + 6], P[o + 7], P[o + 8]
-    e10, e11, e12 = P[o + 9], P[o + 10], P[o + 11]
-    e20, e21, e22 = P[o + 12], P[o + 13], P[o + 14]
+    return lin_axes(P[o + 6], P[o + 7], P[o + 8], P[o + 9], P[o + 10], P[o + 11], P[o + 12],
+                    P[o + 13], P[o + 14], c00, c01, c02, c10, c11, c12, c20, c21, c22)
+
+
+@njit(**IOPTS)
+def lin_axes(e00, e01, e02, e10, e11, e12, e20, e21, e22,
+             c00, c01, c02, c10, c11, c12, c20, c21, c22):
+    """free_lin_axes on scalars: R = Eᵀ C."""
     return (e00 * c00 + e10 * c10 + e20 * c20, e00 * c01 + e10 * c11 + e20 * c21,
             e00 * c02 + e10 * c12 + e20 * c22,
             e01 * c00 + e11 * c10 + e21 * c20, e01 * c01 + e11 * c11 + e21 * c21,

@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn.dynamics import _blocks as KB
 from robodyn.dynamics import _rnea as K
 from robodyn.dynamics._entry import A1, EMPTY, F8, I64, P1, lazy
 from robodyn.dynamics._entry import arr as _arr
 from robodyn.dynamics._entry import cache as _cache
 from robodyn.dynamics._entry import flatten as _flatten
+from robodyn.dynamics._entry import parallel as _parallel
 from robodyn.dynamics._entry import raise_status as _raise
 from robodyn.dynamics._entry import run_batch as _run_batch
 from robodyn.dynamics._spatial import (
@@ -52,6 +54,9 @@ _rnea_many_par = lazy(globals(), "_rnea_many_par", K.rnea_many_par, *_BATCH)
 _gravity_many = lazy(globals(), "_gravity_many", K.gravity_many, P1, A1, I64, P1, I64, I64)
 _gravity_many_par = lazy(globals(), "_gravity_many_par", K.gravity_many_par, P1, A1, I64, P1,
                          I64, I64)
+_rnea_block = lazy(globals(), "_rnea_block", KB.rnea_block, P1, P1, I64, P1, I64, P1, I64, P1,
+                   I64, I64)
+_gravity_block = lazy(globals(), "_gravity_block", KB.gravity_block, P1, P1, I64, P1, I64)
 _NAMES = ("q", "v", "a", "f_ext")
 _RNEA, _RNEA_ND = USE_V | USE_A | USE_GRAVITY | USE_DAMPING, USE_V | USE_A | USE_GRAVITY
 _NLE = USE_V | USE_GRAVITY
@@ -75,6 +80,11 @@ def _general(model: Model, q, v, a, f_ext, mode: int, wrench: bool = False):
     A, sa = rest.pop(0) if mode & USE_A else (EMPTY, 0)
     FE, sf = rest.pop(0) if f_ext is not None else (EMPTY, 0)
     tau = np.empty((*bshape, nv))
+    if not wrench and f_ext is None and mode & USE_V and not _parallel(B):
+        st = _rnea_block(c.P, Q, sq, V, sv, A, sa, tau.reshape(B * nv), mode, B)
+        if st:
+            _raise(st, _NAMES)
+        return tau
     W = np.empty((*bshape, nb, 6)) if wrench else None
     st = _run_batch(_rnea_many, _rnea_many_par, B, c.P, Q, sq, V, sv, A, sa, FE, sf,
                     tau.reshape(B * nv), W.reshape(B * nb * 6) if wrench else EMPTY,
@@ -137,7 +147,10 @@ def gravity_forces(model: Model, q) -> np.ndarray:
     qa = _arr(q, "q", c.qs)
     bshape, B, ((Q, sq),) = _flatten([(qa, "q", c.qs)])
     tau = np.empty((*bshape, c.nv))
-    st = _run_batch(_gravity_many, _gravity_many_par, B, c.P, Q, sq, tau.reshape(B * c.nv))
+    if _parallel(B):
+        st = _run_batch(_gravity_many, _gravity_many_par, B, c.P, Q, sq, tau.reshape(B * c.nv))
+    else:
+        st = _gravity_block(c.P, Q, sq, tau.reshape(B * c.nv), B)
     if st:
         _raise(st, _NAMES)
     return tau
