@@ -10,9 +10,10 @@ as ``_sincos1`` in the single calls).
 
 Each lane does exactly the arithmetic of ``_rnea.rnea_state`` / ``gravity_state`` (the
 same scalar helpers in the same order, no fast-math, no FMA contraction), so a batch
-equals the loop of single calls bit for bit. Inputs are first checked per state (the
-single call's status, the first failing state's code is returned), then copied into
-(row, lane) order. External wrenches and joint wrenches take the per-state kernels.
+equals the loop of single calls bit for bit. Inputs are copied into (row, lane) order
+and tested in lanes; a block that fails the test is checked state by state as the
+single calls do (the first failing state's code is returned). External wrenches and
+joint wrenches take the per-state kernels.
 
 As with ``_spatial``: numba's cache keys on this file only; after editing ``_spatial``
 delete ``src/robodyn/dynamics/__pycache__/*.nbi`` and ``*.nbc``.
@@ -284,6 +285,40 @@ def _gather(X, sx, n, n0, cb, Xs):
 
 
 @njit(**IOPTS)
+def _nonfinite(Xs, n, cb, SC):
+    """True if rows :n of the block hold NaN or infinity (x − x is 0 or NaN; SC: scratch)."""
+    for b in range(cb):
+        SC[0, b] = 0.0
+    for r in range(n):
+        for b in range(cb):
+            SC[0, b] += Xs[r, b] - Xs[r, b]
+    t = 0.0
+    for b in range(cb):
+        t += SC[0, b]
+    return t != 0.0
+
+
+@njit(**IOPTS)
+def _suspect(P, Qs, nq, cb, SC):
+    """True if a configuration of the block is non-finite or has a free joint's quaternion
+    of (almost) zero norm: then the states are checked one by one as single calls do."""
+    if _nonfinite(Qs, nq, cb, SC):
+        return True
+    if P[7] == 0.0:
+        return False
+    n = 0
+    for i in range(int(P[0])):
+        o = H + R * i
+        if P[o] == K_FREE:
+            k = int(P[o + 3]) + 3
+            for b in range(cb):
+                if (Qs[k, b] ** 2 + Qs[k + 1, b] ** 2 + Qs[k + 2, b] ** 2
+                        + Qs[k + 3, b] ** 2 < 1e-12):
+                    n += 1
+    return n > 0
+
+
+@njit(**IOPTS)
 def _transforms(P, Qs, cb, W, nw, SC):
     """C, p of every body for the block."""
     for i in range(int(P[0])):
@@ -330,14 +365,16 @@ def rnea_block(P, Q, sq, V, sv, A, sa, TAU, mode, B):
         W[ww + 18, b], W[ww + 19, b], W[ww + 20, b] = g0, g1, g2
     for n0 in range(0, B, SOA):
         cb = min(SOA, B - n0)
-        for k in range(n0, n0 + cb):
-            st = check_inputs(P, Q, k * sq, V, k * sv, A, k * sa, Q, 0, mode)
-            if st != OK:
-                return st
         _gather(Q, sq, nq, n0, cb, Qs)
         _gather(V, sv, nv, n0, cb, Vs)
         if use_a:
             _gather(A, sa, nv, n0, cb, As)
+        if _suspect(P, Qs, nq, cb, SC) or _nonfinite(Vs, nv, cb, SC) or (
+                use_a and _nonfinite(As, nv, cb, SC)):
+            for k in range(n0, n0 + cb):
+                st = check_inputs(P, Q, k * sq, V, k * sv, A, k * sa, Q, 0, mode)
+                if st != OK:
+                    return st
         _transforms(P, Qs, cb, W, NW, SC)
         for i in range(nb):
             o = H + R * i
@@ -428,11 +465,12 @@ def gravity_block(P, Q, sq, TAU, B):
         W[ww + 12, b], W[ww + 13, b], W[ww + 14, b] = -P[4], -P[5], -P[6]
     for n0 in range(0, B, SOA):
         cb = min(SOA, B - n0)
-        for k in range(n0, n0 + cb):
-            st = check_q(P, Q, k * sq)
-            if st != OK:
-                return st
         _gather(Q, sq, nq, n0, cb, Qs)
+        if _suspect(P, Qs, nq, cb, SC):
+            for k in range(n0, n0 + cb):
+                st = check_q(P, Q, k * sq)
+                if st != OK:
+                    return st
         _transforms(P, Qs, cb, W, NG, SC)
         for i in range(nb):
             par = int(P[H + R * i + 2])
