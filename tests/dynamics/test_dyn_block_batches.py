@@ -1,5 +1,6 @@
-"""The structure-of-arrays block kernels (dynamics/_blocks.py), the serial batch path of
-rnea, coriolis_centrifugal, nonlinear_effects and gravity_forces.
+"""The structure-of-arrays block kernels (dynamics/_blocks.py, _crba_block.py), the serial
+batch path of rnea, coriolis_centrifugal, nonlinear_effects, gravity_forces and
+mass_matrix.
 
 A batch must equal the loop of single calls bit for bit (every lane does the single call's
 arithmetic), at block boundaries (0, 1, 63, 64, 133 states with 64 lanes a block), for
@@ -14,7 +15,7 @@ import pytest
 from _dynamics_helpers import assert_rel, pin_twin, random_states
 
 import robodyn as rd
-from robodyn.dynamics import _blocks, _entry, _rnea
+from robodyn.dynamics import _blocks, _crba_block, _entry, _rnea
 from robodyn.errors import NonFiniteError, NotOnManifoldError
 
 SIZES = (0, 1, 63, 64, 133)
@@ -64,6 +65,7 @@ def _calls(model, q, u, ud):
         "b": (lambda *s: rd.coriolis_centrifugal(model, *s), (q, u)),
         "b+g": (lambda *s: rd.nonlinear_effects(model, *s), (q, u)),
         "g": (lambda *s: rd.gravity_forces(model, *s), (q,)),
+        "M": (lambda *s: rd.mass_matrix(model, *s), (q,)),
     }
 
 
@@ -80,13 +82,15 @@ def test_batch_equals_loop_bit_for_bit(model, n):
     q, u, ud, _ = random_states(model, n, seed=n)
     for name, (f, args) in _calls(model, q, u, ud).items():
         batch = f(*args)
-        assert batch.shape == (n, model.nv), name
-        loop = np.array([f(*(x[k] for x in args)) for k in range(n)]).reshape(n, model.nv)
+        shape = (model.nv, model.nv) if name == "M" else (model.nv,)
+        assert batch.shape == (n, *shape), name
+        loop = np.array([f(*(x[k] for x in args)) for k in range(n)]).reshape(n, *shape)
         np.testing.assert_array_equal(batch, loop, err_msg=name)
 
 
 def test_block_equals_per_state_kernel(model):
     """The block kernel against the per-state serial kernel, called directly."""
+    from robodyn.dynamics import composite_rigid_body as crb
     from robodyn.dynamics import newton_euler as ne
     from robodyn.dynamics._spatial import USE_A, USE_DAMPING, USE_GRAVITY, USE_V
 
@@ -104,6 +108,32 @@ def test_block_equals_per_state_kernel(model):
     assert _blocks.gravity_block(P, Q, model.nq, t1, n) == 0
     assert ne._gravity_many(P, Q, model.nq, t2, n, 1) == 0
     np.testing.assert_array_equal(t1, t2)
+    m1, m2 = np.empty(n * model.nv ** 2), np.empty(n * model.nv ** 2)
+    assert _crba_block.crba_block(P, Q, model.nq, m1, n) == 0
+    assert crb._crba_many(P, Q, model.nq, m2, n, 1) == 0
+    np.testing.assert_array_equal(m1, m2)
+
+
+def test_free_joint_below_a_joint_takes_the_per_state_kernel():
+    b = rd.ModelBuilder("carrier")
+    b.add_body("turntable", joint="revolute", axis="z",
+               inertia=rd.Inertia.from_diag(2.0, diag=(0.1, 0.1, 0.2)))
+    b.add_body("floater", "turntable", "free", xyz=(0.5, 0.0, 0.0),
+               inertia=rd.Inertia.from_diag(1.0, com=(0.0, 0.1, 0.0), diag=(0.1, 0.2, 0.3)))
+    model = b.build()
+    q = random_states(model, 70, seed=2)[0]
+    P = _entry.cache(model).P
+    assert _crba_block.crba_block(P, q.ravel(), model.nq, np.empty(70 * model.nv ** 2),
+                                  70) == _crba_block.PER_STATE
+    M = rd.mass_matrix(model, q)
+    np.testing.assert_array_equal(M, [rd.mass_matrix(model, x) for x in q])
+    # M from the RNEA (an independent route): column k = τ(q, 0, e_k) − g(q)
+    g = rd.gravity_forces(model, q)
+    for k in range(model.nv):
+        e = np.zeros(model.nv)
+        e[k] = 1.0
+        np.testing.assert_allclose(rd.rnea(model, q, np.zeros(model.nv), e, damping=False) - g,
+                                   M[:, :, k], atol=1e-12)
 
 
 def test_broadcast_rows(model):
@@ -128,6 +158,7 @@ def test_batch_against_pinocchio(name):
     assert_rel(rd.gravity_forces(twin.model, q), g, what="g")
     assert_rel(rd.nonlinear_effects(twin.model, q, u), nle, what="b + g")
     assert_rel(rd.coriolis_centrifugal(twin.model, q, u), nle - g, what="b")
+    assert_rel(rd.mass_matrix(twin.model, q), np.array([twin.M(x) for x in q]), what="M")
 
 
 def test_large_and_signed_zero_angles_use_the_single_calls_sin_cos():

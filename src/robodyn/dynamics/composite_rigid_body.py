@@ -13,10 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from robodyn.dynamics import _crba as K
+from robodyn.dynamics import _crba_block as KB
 from robodyn.dynamics._entry import A1, F8, I64, O2, P1, lazy
 from robodyn.dynamics._entry import arr as _arr
 from robodyn.dynamics._entry import cache as _cache
 from robodyn.dynamics._entry import flatten as _flatten
+from robodyn.dynamics._entry import parallel as _parallel
 from robodyn.dynamics._entry import raise_status as _raise
 from robodyn.dynamics._entry import run_batch as _run_batch
 from robodyn.model.model import Model
@@ -33,6 +35,7 @@ _crba_many = lazy(globals(), "_crba_many", K.crba_many, *_BATCH)
 _crba_many_par = lazy(globals(), "_crba_many_par", K.crba_many_par, *_BATCH)
 _minv_many = lazy(globals(), "_minv_many", K.minv_many, *_BATCH)
 _minv_many_par = lazy(globals(), "_minv_many_par", K.minv_many_par, *_BATCH)
+_crba_block = lazy(globals(), "_crba_block", KB.crba_block, P1, P1, I64, P1, I64)
 _NAMES = ("q", "v", "a", "f_ext")
 
 
@@ -41,7 +44,11 @@ def _batched(model: Model, q, many, many_par) -> np.ndarray:
     nv = c.nv
     bshape, B, ((Q, sq),) = _flatten([(_arr(q, "q", c.qs), "q", c.qs)])
     M = np.empty((*bshape, nv, nv))
-    st = _run_batch(many, many_par, B, c.P, Q, sq, M.reshape(B * nv * nv))
+    st = KB.PER_STATE
+    if many is _crba_many and not _parallel(B):  # the SOA block kernel
+        st = _crba_block(c.P, Q, sq, M.reshape(B * nv * nv), B)
+    if st == KB.PER_STATE:
+        st = _run_batch(many, many_par, B, c.P, Q, sq, M.reshape(B * nv * nv))
     if st:
         _raise(st, _NAMES)
     return M
