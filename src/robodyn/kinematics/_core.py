@@ -990,6 +990,9 @@ def jac_plan(p, q, ref, J):
 # for bit. (The same layout for forward kinematics of all bodies gained 20 % on the Panda
 # and lost 15 % on ANYmal C against the per-configuration loop, which it keeps.)
 SOA = 64
+# _soa_record and _soa_step are compiled as functions (LLVM still inlines what pays), not
+# inlined by numba: numba-level inlining of their 11 specializations made the batch kernel's
+# cold compile 80 s; as calls it is ~30 s at the same speed (one call per record per block).
 
 
 @njit(**_iopts)
@@ -1003,7 +1006,7 @@ def _soa_sincos(qf, nq, n0, cb, iq, SC):
             SC[0, b], SC[1, b] = np.sin(x), np.cos(x)
 
 
-@njit(**_iopts)
+@njit(**_opts)
 def _soa_step(kind, rot, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK):
     """W[dst:dst + 12] = W[src:src + 12] · placement · T_joint for plan record o, for the
     block's configurations (kind and rot are constants at every call site)."""
@@ -1037,7 +1040,7 @@ def _soa_step(kind, rot, p, o, qf, nq, n0, cb, W, src, dst, SC, QOK):
             QOK[b] &= okk
 
 
-@njit(**_iopts)
+@njit(**_opts)
 def _soa_record(p, o, qf, nq, n0, cb, W, src, dst, SC, QOK):
     """_soa_step for plan record o, dispatched on its kind and placement rotation."""
     kind = p[o]
