@@ -271,7 +271,11 @@ class HierarchicalQP:
                 if L.A.shape[0]:
                     M = L.As @ N
                     r0 = L.bs - L.As @ x
-                    rank, z, Q = _range_null(M, r0, self.tol * L.scale)
+                    thr = self.tol * L.scale
+                    if np.abs(M).max() <= thr / max(1.0, np.sqrt(M.size)):
+                        rank, z, Q = 0, None, None      # nothing left for this level's rows
+                    else:
+                        rank, z, Q = _range_null(M, r0, thr)
                 else:
                     M, r0, z, Q = None, None, None, None
                 if rank == 0 and p == 0:
