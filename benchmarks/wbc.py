@@ -24,7 +24,7 @@ import timeit
 import numpy as np
 
 import robodyn as rd
-from _cascade_reference import cascade_solve
+from _cascade_reference import cascade_solve, random_anymal_hierarchy
 from _report import write_section
 from robodyn.control import wbc
 from robodyn.sim.legged import ANYMAL_FEET, anymal_standing
@@ -92,8 +92,21 @@ def main() -> None:
         t_tick, t_peer, t_hqp, t_casc = interleaved_us(_timed(m, q, u, ctrl, levels, s.n),
                                                        number, repeat)
         rows.append((label, t_tick, t_peer, t_hqp, t_casc, res.qp_calls, agree))
-    head = (f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
-            f"ANYmal C, n = {s.n} variables, 4 levels, 4 contacts")
+    # the solvers alone on random ANYmal-sized hierarchies (n = 48, hard cones and limits)
+    rng = np.random.default_rng(0)
+    rand = []
+    for _ in range(10 if args.quick else 20):
+        hd = random_anymal_hierarchy(rng, 4)
+        lv = [wbc.Level(**d) for d in hd]
+        a, b = interleaved_us([lambda lv=lv: wbc.solve_hierarchy(lv, 48),
+                               lambda lv=lv: cascade_solve(lv, 48, solver="daqp")],
+                              max(2, number // 10), repeat)
+        rand.append((a, b))
+    ra, rb = (statistics.median(x) for x in zip(*rand))
+    head = (f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+            f"load average {os.getloadavg()[0]:.1f}; ANYmal C, n = {s.n} variables, 4 levels, "
+            f"4 contacts. Δ residual: the largest difference of a level's residual ‖A x − b‖ "
+            f"between the two (the cascade's 1e-8 regularization of ‖x‖²).")
     lines = [head, "",
              "| state | robodyn tick [µs] | qpsolvers cascade tick [µs] | ratio | robodyn HQP "
              "[µs] | cascade HQP [µs] | ratio | QP calls | Δ residual |",
@@ -101,11 +114,14 @@ def main() -> None:
     for label, a, b, c, d, calls, agree in rows:
         lines.append(f"| {label} | {a:.0f} | {b:.0f} | {b / a:.1f}× | {c:.0f} | {d:.0f} | "
                      f"{d / c:.1f}× | {calls} | {agree:.1e} |")
+    lines += ["", f"Random ANYmal-sized hierarchies (n = 48, 20 of them, the solvers alone, "
+              f"`_cascade_reference.random_anymal_hierarchy`): robodyn {ra:.0f} µs, qpsolvers "
+              f"cascade {rb:.0f} µs, ratio {rb / ra:.1f}×."]
     body = "\n".join(lines)
     print(body)
     if args.markdown:
         write_section("## Whole-body control (benchmarks/wbc.py)",
-                      "## Whole-body control (benchmarks/wbc.py)\n\n" + __doc__.split("\n\n")[1]
+                      "## Whole-body control (benchmarks/wbc.py)\n\n" + __doc__.split("\n\n")[2]
                       + "\n\n" + body + "\n")
 
 
