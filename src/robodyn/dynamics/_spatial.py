@@ -156,20 +156,64 @@ def joint_transform(P, o, kind, q, iq):
     (prismatic) the unit axis, or (r, ξ) for a free joint (ξ normalized). A principal
     axis ±e_k mixes two columns of the placement rotation. sin and cos come from the
     kinematics' branch-free ``_sincos1`` (libm's past |q| = 1e5 and for NaN), which the
-    batch kernels evaluate in SIMD lanes: single and batched calls give the same bits.
+    batch kernels evaluate in SIMD lanes, so single and batched calls give the same bits.
+    :func:`joint_core` is the same arithmetic on scalars for the batch kernels (kept
+    separate: the single-state kernels ran 10–25 % slower through it; sin and cos before
+    the branches on the kind, one inlined copy, run as fast as libm's).
     """
-    q0 = q[iq] if kind != K_FIXED else 0.0
-    q1 = q2 = q3 = q4 = q5 = q6 = 0.0
+    e00, e01, e02 = P[o + 6], P[o + 7], P[o + 8]
+    e10, e11, e12 = P[o + 9], P[o + 10], P[o + 11]
+    e20, e21, e22 = P[o + 12], P[o + 13], P[o + 14]
+    t0, t1, t2 = P[o + 15], P[o + 16], P[o + 17]
     s = 0.0
     c = 1.0
-    if kind == K_FREE:
-        q1, q2, q3, q4, q5, q6 = q[iq + 1], q[iq + 2], q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]
-    elif kind != K_FIXED and kind != K_PRI:
-        s, c = _sincos1(q0)
-    return joint_core(kind, P[o + 1], P[o + 6], P[o + 7], P[o + 8], P[o + 9], P[o + 10],
-                      P[o + 11], P[o + 12], P[o + 13], P[o + 14], P[o + 15], P[o + 16],
-                      P[o + 17], P[o + 18], P[o + 19], P[o + 20], c, s,
-                      q0, q1, q2, q3, q4, q5, q6)
+    if kind == K_RZ or kind == K_RX or kind == K_RY or kind == K_REV:
+        s, c = _sincos1(q[iq])
+    if kind == K_RZ:
+        s = s * P[o + 1]
+        return (c * e00 + s * e01, c * e01 - s * e00, e02,
+                c * e10 + s * e11, c * e11 - s * e10, e12,
+                c * e20 + s * e21, c * e21 - s * e20, e22, t0, t1, t2)
+    if kind == K_RX:
+        s = s * P[o + 1]
+        return (e00, c * e01 + s * e02, c * e02 - s * e01,
+                e10, c * e11 + s * e12, c * e12 - s * e11,
+                e20, c * e21 + s * e22, c * e22 - s * e21, t0, t1, t2)
+    if kind == K_RY:
+        s = s * P[o + 1]
+        return (c * e00 - s * e02, e01, c * e02 + s * e00,
+                c * e10 - s * e12, e11, c * e12 + s * e10,
+                c * e20 - s * e22, e21, c * e22 + s * e20, t0, t1, t2)
+    if kind == K_FIXED:
+        return e00, e01, e02, e10, e11, e12, e20, e21, e22, t0, t1, t2
+    if kind == K_PRI:
+        d = q[iq]
+        x, y, z = P[o + 18] * d, P[o + 19] * d, P[o + 20] * d
+        return (e00, e01, e02, e10, e11, e12, e20, e21, e22,
+                t0 + e00 * x + e01 * y + e02 * z, t1 + e10 * x + e11 * y + e12 * z,
+                t2 + e20 * x + e21 * y + e22 * z)
+    if kind == K_REV:
+        x, y, z = P[o + 18], P[o + 19], P[o + 20]
+        t = 1.0 - c
+        r00, r01, r02 = c + t * x * x, t * x * y - s * z, t * x * z + s * y
+        r10, r11, r12 = t * x * y + s * z, c + t * y * y, t * y * z - s * x
+        r20, r21, r22 = t * x * z - s * y, t * y * z + s * x, c + t * z * z
+    else:  # free: r = q[iq : iq + 3], ξ = q[iq + 3 : iq + 7] (w, x, y, z)
+        w, x, y, z = q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]
+        s = 2.0 / (w * w + x * x + y * y + z * z)
+        r00, r01, r02 = 1 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y)
+        r10, r11, r12 = s * (x * y + w * z), 1 - s * (x * x + z * z), s * (y * z - w * x)
+        r20, r21, r22 = s * (x * z - w * y), s * (y * z + w * x), 1 - s * (x * x + y * y)
+        x, y, z = q[iq], q[iq + 1], q[iq + 2]
+        t0 += e00 * x + e01 * y + e02 * z
+        t1 += e10 * x + e11 * y + e12 * z
+        t2 += e20 * x + e21 * y + e22 * z
+    return (e00 * r00 + e01 * r10 + e02 * r20, e00 * r01 + e01 * r11 + e02 * r21,
+            e00 * r02 + e01 * r12 + e02 * r22,
+            e10 * r00 + e11 * r10 + e12 * r20, e10 * r01 + e11 * r11 + e12 * r21,
+            e10 * r02 + e11 * r12 + e12 * r22,
+            e20 * r00 + e21 * r10 + e22 * r20, e20 * r01 + e21 * r11 + e22 * r21,
+            e20 * r02 + e21 * r12 + e22 * r22, t0, t1, t2)
 
 
 @njit(**IOPTS)
