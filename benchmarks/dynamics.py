@@ -185,18 +185,26 @@ def bench(name: str, model, number: int, repeat: int, nbatch: int):
 
 
 NOTES = """\
-**Batches.** Batches run serially here (a Python loop over Pinocchio against one robodyn
-call). Parallel batches paid only with an idle second core: with other jobs on both
-cores every parallel region (numba's OpenMP layer, default spinning wait policy) took
-≈ 16 ms whatever the batch size, with static or dynamic chunks and with 2 to 156 chunks;
-the workqueue layer or `OMP_WAIT_POLICY=passive` removed the stall but gained nothing
-over serial on the busy cores. So batches of 256 or more states go parallel only while
-the 1-minute load average leaves a core idle (`robodyn.dynamics._entry.PARALLEL` forces
-either choice). The next step for throughput is a batch kernel vectorized across states
-(a structure-of-arrays layout with SIMD lanes over the batch, since every state of one
-model takes the same branches), as the kinematics' frame-pose batch now does, with the
-kinematics' branch-free sin/cos (libm's sin and cos cannot be vectorized here: llvmlite
-from PyPI has no SVML).
+**Batches.** Serial batches of RNEA, b, b + g, g and CRBA run in structure-of-arrays
+block kernels (`robodyn/dynamics/_blocks.py`, `_crba_block.py`): 64 states at a time,
+body after body, each step a loop over the block's states with the joint kind fixed, so
+LLVM emits AVX2 code across states (every state of one model takes the same branches).
+Joint sin/cos come from the kinematics' branch-free `_sincos` in lanes (libm's past
+|q| = 1e5 and for NaN, as the single calls do), inputs are tested in lanes and only a
+failing block is checked state by state. Each lane does the single call's arithmetic (no
+fast-math, no FMA), so batch == loop bit for bit. What it took: a step's lane loop must
+be small (one loop over a whole RNEA forward step stayed scalar; split into X v, X a,
+joint terms and I a + v ×* I v it vectorizes), and everything a loop reads from the
+model is hoisted into scalars first. Measured against the per-state kernels in one
+process (CPU time, busy machine): RNEA 3.1–3.3×, b 3.0–3.5×, g 2.5×, CRBA 2.3× (Panda) and
+1.6× (ANYmal C). ABA and M⁻¹ batches still loop over states. ANYmal C's CRBA is bound by
+its output: 10,000 dense 18 × 18 matrices are 26 MB, and allocating and writing them
+alone costs ≈ 0.36 µs a state here (Pinocchio's loop reuses one `data.M`). Cold compile
+(CPU): RNEA block ≈ 50 s, g block ≈ 32 s, CRBA block ≈ 34 s. Parallel batches (256+
+states, only while the 1-minute load average leaves a core idle; `_entry.PARALLEL`
+forces either choice) still use the per-state kernels: with other jobs on both cores every
+parallel region (numba's OpenMP layer, spinning wait policy) took ≈ 16 ms whatever its
+size.
 
 What made the single calls fast:
 
