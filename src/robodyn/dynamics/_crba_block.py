@@ -273,8 +273,7 @@ def crba_block(P, Q, sq, M, B):
                 else:
                     _offdiag_free(P, oj, nv, iv, jv, cb, W, NC * j, Fs, Ms)
         nn = nv * nv
-        for b in range(cb):
-            k = (n0 + b) * nn
-            for r in range(nn):
-                M[k + r] = Ms[r, b]
+        for r in range(nn):  # row after row: the block's 64 output lines stay in L1
+            for b in range(cb):
+                M[(n0 + b) * nn + r] = Ms[r, b]
     return OK
