@@ -145,10 +145,20 @@ def _idle_core() -> bool:
         return True
 
 
-def parallel(B: int) -> bool:
-    """Whether a batch of B states runs on all threads (else serially: the block kernels)."""
+BLOCK_THREADS = 4
+"""``"auto"`` runs a batch that has a serial block kernel (RNEA, b, g, CRBA) in parallel only
+with at least this many threads: the block kernels are 2.3–3.5× the per-state kernels that
+the parallel path runs, so on two threads serial is faster."""
+
+
+def parallel(B: int, block: bool = False) -> bool:
+    """Whether a batch of B states runs on all threads (else serially). ``block``: the
+    operation has a serial block kernel (see :data:`BLOCK_THREADS`)."""
+    n = numba.get_num_threads()
+    if PARALLEL == "auto" and block and n < BLOCK_THREADS:
+        return False
     return ((PARALLEL == "always" or (PARALLEL == "auto" and _idle_core()))
-            and B >= PARALLEL_MIN and numba.get_num_threads() > 1)
+            and B >= PARALLEL_MIN and n > 1)
 
 
 def run_batch(many, many_par, B: int, *args) -> int:

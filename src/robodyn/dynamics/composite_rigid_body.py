@@ -45,7 +45,7 @@ def _batched(model: Model, q, many, many_par) -> np.ndarray:
     bshape, B, ((Q, sq),) = _flatten([(_arr(q, "q", c.qs), "q", c.qs)])
     M = np.empty((*bshape, nv, nv))
     st = KB.PER_STATE
-    if many is _crba_many and not _parallel(B):  # the SOA block kernel
+    if many is _crba_many and not _parallel(B, True):  # the SOA block kernel
         st = _crba_block(c.P, Q, sq, M.reshape(B * nv * nv), B)
     if st == KB.PER_STATE:
         st = _run_batch(many, many_par, B, c.P, Q, sq, M.reshape(B * nv * nv))

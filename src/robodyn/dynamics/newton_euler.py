@@ -80,7 +80,7 @@ def _general(model: Model, q, v, a, f_ext, mode: int, wrench: bool = False):
     A, sa = rest.pop(0) if mode & USE_A else (EMPTY, 0)
     FE, sf = rest.pop(0) if f_ext is not None else (EMPTY, 0)
     tau = np.empty((*bshape, nv))
-    if not wrench and f_ext is None and mode & USE_V and not _parallel(B):
+    if not wrench and f_ext is None and mode & USE_V and not _parallel(B, True):
         st = _rnea_block(c.P, Q, sq, V, sv, A, sa, tau.reshape(B * nv), mode, B)
         if st:
             _raise(st, _NAMES)
@@ -147,7 +147,7 @@ def gravity_forces(model: Model, q) -> np.ndarray:
     qa = _arr(q, "q", c.qs)
     bshape, B, ((Q, sq),) = _flatten([(qa, "q", c.qs)])
     tau = np.empty((*bshape, c.nv))
-    if _parallel(B):
+    if _parallel(B, True):
         st = _run_batch(_gravity_many, _gravity_many_par, B, c.P, Q, sq, tau.reshape(B * c.nv))
     else:
         st = _gravity_block(c.P, Q, sq, tau.reshape(B * c.nv), B)
