@@ -200,11 +200,13 @@ process (CPU time, busy machine): RNEA 3.1–3.3×, b 3.0–3.5×, g 2.5×, CRBA
 1.6× (ANYmal C). ABA and M⁻¹ batches still loop over states. ANYmal C's CRBA is bound by
 its output: 10,000 dense 18 × 18 matrices are 26 MB, and allocating and writing them
 alone costs ≈ 0.36 µs a state here (Pinocchio's loop reuses one `data.M`). Cold compile
-(CPU): RNEA block ≈ 50 s, g block ≈ 32 s, CRBA block ≈ 34 s. Parallel batches (256+
-states, only while the 1-minute load average leaves a core idle; `_entry.PARALLEL`
-forces either choice) still use the per-state kernels: with other jobs on both cores every
-parallel region (numba's OpenMP layer, spinning wait policy) took ≈ 16 ms whatever its
-size.
+(CPU): RNEA block ≈ 50 s, g block ≈ 32 s, CRBA block ≈ 34 s (as numba-level calls
+instead of inlined helpers: 32 s and 6.5 s for RNEA and g, but 50 % and 17 % slower).
+Parallel batches (256+ states, only while the 1-minute load average leaves a core idle;
+`_entry.PARALLEL` forces either choice) still use the per-state kernels, so where a block
+kernel exists `"auto"` goes parallel only with 4 or more threads
+(`_entry.BLOCK_THREADS`). With other jobs on both cores every parallel region (numba's
+OpenMP layer, spinning wait policy) took ≈ 16 ms whatever its size.
 
 What made the single calls fast:
 
