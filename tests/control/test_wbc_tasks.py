@@ -211,5 +211,7 @@ def test_set_contacts_and_infeasible_hard_levels(anymal):
         clash.solve(q, np.zeros(m.nv))
     with pytest.raises(InputError):
         wbc.WholeBodyController(m, FEET, [])
+    with pytest.raises(rd.errors.UnknownNameError, match="nose"):
+        wbc.WholeBodyController(m, ["nose"], [[wbc.EquationsOfMotion()]])
     with pytest.raises(InputError, match="MotionTask"):
         wbc.WholeBodyController(m, FEET, [[rd.PostureTask(q)]])

@@ -35,7 +35,7 @@ from robodyn.control.wbc.contacts import Contact, as_contacts
 from robodyn.control.wbc.hqp import HierarchicalQP, HQPResult, Level
 from robodyn.control.wbc.state import WholeBodyState, selection_matrix
 from robodyn.control.wbc.tasks import WBCTask
-from robodyn.errors import InputError
+from robodyn.errors import InputError, UnknownNameError
 from robodyn.model.model import Model
 
 __all__ = ["WBCSolution", "WholeBodyController", "assemble_level"]
@@ -98,6 +98,11 @@ class WholeBodyController:
                  on_infeasible: str = "raise", tol: float = 1e-6):
         self.model = model
         self.contacts = as_contacts(contacts) if len(contacts) else ()
+        bad = [c.frame for c in self.contacts
+               if isinstance(c.frame, str) and c.frame not in model.frame_names]
+        if bad:
+            raise UnknownNameError(f"contact frames {bad} are not frames of {model.name!r}; "
+                                   f"its frames: {list(model.frame_names)}")
         self.hierarchy = []
         for i, lv in enumerate(hierarchy):
             tasks = [lv] if isinstance(lv, WBCTask) else list(lv)
