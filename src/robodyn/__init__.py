@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import importlib
 
-from robodyn import errors, spatial
+from robodyn import _numba_start, errors, spatial
 from robodyn._version import __version__
 from robodyn.model import (
     Inertia,
@@ -25,6 +25,8 @@ from robodyn.model import (
     difference,
     integrate,
 )
+
+_numba_start.install()  # cached kernels load without numba's compiler start-up
 
 # name -> module that defines it; imported on first attribute access.
 _LAZY_MODULES = {

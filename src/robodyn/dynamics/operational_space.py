@@ -28,7 +28,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cho_factor, cho_solve, solve_triangular
 
 from robodyn._checks import as_array
 from robodyn.dynamics.composite_rigid_body import mass_matrix
@@ -75,6 +74,8 @@ def _chol(M: np.ndarray) -> np.ndarray:
 
 def _lambda_from(L: np.ndarray, J: np.ndarray, damping: float, rcond: float):
     """(Λ, X = M⁻¹ Jᵀ) from M's Cholesky factor L and J, via Y = L⁻¹ Jᵀ, A = Yᵀ Y."""
+    from scipy.linalg import cho_factor, cho_solve, solve_triangular  # ≈ 0.2 s to import
+
     Y = solve_triangular(L, J.T, lower=True)
     A = Y.T @ Y                                                    # J M⁻¹ Jᵀ
     X = solve_triangular(L.T, Y, lower=False)                      # M⁻¹ Jᵀ
