@@ -180,9 +180,9 @@ def _kin_base():
     return _base
 
 
-def fresh(code: str) -> float:
+def fresh(code: str, **env: str) -> float:
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
-                         text=True).stdout
+                         text=True, env={**os.environ, **env}).stdout
     return float(out.strip().splitlines()[-1])
 
 
@@ -193,9 +193,6 @@ FIRST = ("import numpy as np, robodyn as rd, time; m = rd.models.panda(); q = m.
 FIRST_NUMBA = ("import numba, numpy as np, robodyn as rd, time; m = rd.models.panda(); "
                "q = m.neutral(); t = time.perf_counter(); rd.frame_jacobian(m, q, 'ee'); "
                "print(time.perf_counter() - t)")
-FIRST_SCIPY = ("import numba, scipy.linalg, numpy as np, robodyn as rd, time; "
-               "m = rd.models.panda(); q = m.neutral(); t = time.perf_counter(); "
-               "rd.frame_jacobian(m, q, 'ee'); print(time.perf_counter() - t)")
 NUMBA = "import time; t = time.perf_counter(); import numba; print(time.perf_counter() - t)"
 SCIPY = ("import numpy, time; t = time.perf_counter(); import scipy.linalg; "
          "print(time.perf_counter() - t)")
@@ -223,10 +220,17 @@ Where the single-call time goes (Panda, CPU time): entering the compiled entry p
 with three arrays ≈ 0.2 µs (numba wraps each array in a new MemInfo), the output
 allocation ≈ 0.1 µs, and for ``forward_kinematics`` its ``Kinematics`` result ≈ 0.1 µs
 and an (nb, 4, 4) array, where Pinocchio's ``forwardKinematics`` writes into its
-``Data`` and returns nothing. The first call after a warm cache is numba's own start-up:
-building its typing and target contexts, and importing ``scipy.linalg``, which numba's
-``arraymath`` does to detect BLAS whenever scipy is installed (the "scipy.linalg already
-imported" line removes that part)."""
+``Data`` and returns nothing.
+
+Start-up: numba's loader refreshes its typing and target contexts before it loads any
+cached function (it imports and installs every lowering registry, and ``scipy.linalg``,
+which ``numba.np.arraymath`` imports to detect BLAS): ≈ 0.3–0.45 s, though linking cached
+object code needs none of it. ``robodyn._numba_start`` (installed by ``import robodyn``
+without importing numba) makes a cache load of robodyn's own kernels initialize only
+numba's runtime; a cache miss, or any other numba function, still compiles after the full
+refresh (tests/base/test_numba_start.py checks both paths give identical results in fresh
+interpreters). The target is judged on the first call with numba already imported;
+importing numba itself (the line above) comes on top in a fresh interpreter."""
 
 
 def _targets(rows, imp: float, first: float) -> str:
@@ -291,7 +295,7 @@ def main(argv=None) -> None:
     scipy_imp = sorted(fresh(SCIPY) for _ in range(5))[2]
     first = sorted(fresh(FIRST) for _ in range(5))[2]
     first_nb = sorted(fresh(FIRST_NUMBA) for _ in range(5))[2]
-    first_sp = sorted(fresh(FIRST_SCIPY) for _ in range(5))[2]
+    first_full = sorted(fresh(FIRST_NUMBA, ROBODYN_NUMBA_FULL_INIT="1") for _ in range(5))[2]
     second = sorted(fresh(SECOND) for _ in range(5))[2]
     start = [
         f"import robodyn (fresh interpreter, median of 5): {imp * 1e3:.0f} ms",
@@ -301,8 +305,8 @@ def main(argv=None) -> None:
         f"{first * 1e3:.0f} ms",
         f"first frame_jacobian call, warm cache, numba already imported: "
         f"{first_nb * 1e3:.0f} ms",
-        f"first frame_jacobian call, warm cache, numba and scipy.linalg already imported: "
-        f"{first_sp * 1e3:.0f} ms",
+        f"first frame_jacobian call, warm cache, numba already imported, numba's own cache "
+        f"loading (ROBODYN_NUMBA_FULL_INIT=1, the registry refresh): {first_full * 1e3:.0f} ms",
         f"then the first frame_pose call (one more cached kernel): {second * 1e3:.1f} ms",
     ]
     print("\n".join(start))
