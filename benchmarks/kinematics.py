@@ -107,11 +107,18 @@ def bench_robot(label, model, frame, pm, pfid, n_batch, number, repeat):
         pin.forwardKinematics(pm, pd, qp)
         pin.updateFramePlacement(pm, pd, pfid)
 
+    def pin_fk_array():  # the same output as ours: every body's pose, as one array
+        pin.forwardKinematics(pm, pd, qp)
+        return np.array([M.homogeneous for M in pd.oMi])
+
     rows = []
     single = [
         ("forward kinematics",
          lambda: rd.forward_kinematics(model, q), lambda: rd.forward_kinematics(model, q, T_out),
          lambda: pin.forwardKinematics(pm, pd, qp)),
+        ("forward kinematics, poses read out as an array",
+         lambda: rd.forward_kinematics(model, q), lambda: rd.forward_kinematics(model, q, T_out),
+         pin_fk_array),
         ("frame pose",
          lambda: rd.frame_pose(model, q, frame), lambda: rd.frame_pose(model, q, frame, P_out),
          pin_pose),
@@ -238,10 +245,10 @@ def _targets(rows, imp: float, first: float) -> str:
               if "single" in op for t in [t if o is None else min(t, o)]]
     batch = [(op, lab, p / t) for lab, op, t, _, p, _ in rows
              if "batch of" in op]
-    ok_s = [f"{lab} {op.split(',')[0]} ({r:.2f}×)" for op, lab, r in single if r <= 1.5]
-    no_s = [f"{lab} {op.split(',')[0]} ({r:.2f}×)" for op, lab, r in single if r > 1.5]
-    ok_b = [f"{lab} {op.split(',')[0]} ({r:.1f}×)" for op, lab, r in batch if r >= 5]
-    no_b = [f"{lab} {op.split(',')[0]} ({r:.1f}×)" for op, lab, r in batch if r < 5]
+    ok_s = [f"{lab} {op.rsplit(',', 1)[0]} ({r:.2f}×)" for op, lab, r in single if r <= 1.5]
+    no_s = [f"{lab} {op.rsplit(',', 1)[0]} ({r:.2f}×)" for op, lab, r in single if r > 1.5]
+    ok_b = [f"{lab} {op.rsplit(',', 1)[0]} ({r:.1f}×)" for op, lab, r in batch if r >= 5]
+    no_b = [f"{lab} {op.rsplit(',', 1)[0]} ({r:.1f}×)" for op, lab, r in batch if r < 5]
     def lst(x):
         return "; ".join(x) if x else "none"
     return (f"**Targets** (this run). Single call within 1.5× of Pinocchio — met: {lst(ok_s)}; "
