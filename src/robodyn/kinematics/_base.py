@@ -306,14 +306,18 @@ K = _Kernels()
 class _Dispatchers:
     """The numba dispatchers themselves (safe for any argument types; used for batches)."""
 
+    def __init__(self, module: str = "robodyn.kinematics._core"):
+        self.__dict__["_module"] = module
+
     def __getattr__(self, name: str):
-        core = importlib.import_module("robodyn.kinematics._core")
-        disp = getattr(core, name)
+        disp = getattr(importlib.import_module(self._module), name)
         setattr(self, name, disp)
         return disp
 
 
 D = _Dispatchers()
+S = _Dispatchers("robodyn.kinematics._soa")
+"""The structure-of-arrays batch kernels (``_soa``)."""
 
 
 def _par_min() -> int:
@@ -332,12 +336,14 @@ machine and was several times slower than the serial loop when the other core wa
 (see ``docs/benchmarks.md``). Set ``ROBODYN_KINEMATICS_PARALLEL_MIN`` to opt in."""
 
 
-_SERIAL = {"pose_plan": "pose_plan_batch"}
-"""Serial batch kernels other than the single-call kernel's own loop (structure of arrays)."""
+_SERIAL = {"pose_plan": "pose_plan_batch", "jac_plan": "jac_plan_batch",
+           "fk_plan": "fk_plan_batch"}
+"""Serial batch kernels (structure of arrays, in ``_soa``) of the single-call kernels."""
 
 
 def run_batch(name: str, *args):
     """Run the batch kernel ``name`` (args[1] is the (B, nq) q): serial or parallel."""
     if args[1].shape[0] >= PAR_MIN:
         return getattr(D, name + "_par")(*args)
-    return getattr(D, _SERIAL.get(name, name))(*args)
+    soa = _SERIAL.get(name)
+    return getattr(S, soa)(*args) if soa else getattr(D, name)(*args)
