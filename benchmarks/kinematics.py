@@ -26,6 +26,7 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 import timeit
 
@@ -304,6 +305,8 @@ def main(argv=None) -> None:
     first_nb = sorted(fresh(FIRST_NUMBA) for _ in range(5))[2]
     first_full = sorted(fresh(FIRST_NUMBA, ROBODYN_NUMBA_FULL_INIT="1") for _ in range(5))[2]
     second = sorted(fresh(SECOND) for _ in range(5))[2]
+    with tempfile.TemporaryDirectory() as empty:  # no cache at all: numba compiles the kernel
+        cold = fresh(FIRST, NUMBA_CACHE_DIR=empty)
     start = [
         f"import robodyn (fresh interpreter, median of 5): {imp * 1e3:.0f} ms",
         f"import numba alone: {numba_imp * 1e3:.0f} ms; import scipy.linalg alone: "
@@ -315,6 +318,8 @@ def main(argv=None) -> None:
         f"first frame_jacobian call, warm cache, numba already imported, numba's own cache "
         f"loading (ROBODYN_NUMBA_FULL_INIT=1, the registry refresh): {first_full * 1e3:.0f} ms",
         f"then the first frame_pose call (one more cached kernel): {second * 1e3:.1f} ms",
+        f"first frame_jacobian call with an empty numba cache (cold JIT: compiles its kernel): "
+        f"{cold:.1f} s",
     ]
     print("\n".join(start))
     if args.docs:
