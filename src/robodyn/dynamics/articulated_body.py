@@ -12,10 +12,12 @@ from __future__ import annotations
 import numpy as np
 
 from robodyn.dynamics import _aba as K
+from robodyn.dynamics import _aba_block as KB
 from robodyn.dynamics._entry import A1, EMPTY, F8, I64, P1, lazy
 from robodyn.dynamics._entry import arr as _arr
 from robodyn.dynamics._entry import cache as _cache
 from robodyn.dynamics._entry import flatten as _flatten
+from robodyn.dynamics._entry import parallel as _parallel
 from robodyn.dynamics._entry import raise_status as _raise
 from robodyn.dynamics._entry import run_batch as _run_batch
 from robodyn.dynamics._spatial import USE_A, USE_DAMPING, USE_FEXT, USE_GRAVITY, USE_V
@@ -30,6 +32,7 @@ _aba1 = lazy(globals(), "_aba1", K.aba1, P1, A1, A1, A1, P1, I64)
 _BATCH = (P1, A1, I64, A1, I64, A1, I64, A1, I64, P1, I64, I64, I64)
 _aba_many = lazy(globals(), "_aba_many", K.aba_many, *_BATCH)
 _aba_many_par = lazy(globals(), "_aba_many_par", K.aba_many_par, *_BATCH)
+_aba_block = lazy(globals(), "_aba_block", KB.aba_block, *_BATCH[:-1])
 _NAMES = ("q", "v", "tau", "f_ext")
 _BASE = USE_V | USE_A | USE_GRAVITY  # USE_V / USE_A: check v and tau for finiteness
 _DAMPED = _BASE | USE_DAMPING
@@ -70,8 +73,12 @@ def aba(model: Model, q, v, tau, f_ext=None, *, damping: bool = True) -> np.ndar
     (Q, sq), (V, sv), (T, st_) = flat[:3]
     FE, sf = flat[3] if f_ext is not None else (EMPTY, 0)
     out = np.empty((*bshape, c.nv))
-    st = _run_batch(_aba_many, _aba_many_par, B, c.P, Q, sq, V, sv, T, st_, FE, sf,
-                    out.reshape(B * c.nv), mode)
+    st = KB.PER_STATE
+    if f_ext is None and not _parallel(B, True):  # the SOA block kernel
+        st = _aba_block(c.P, Q, sq, V, sv, T, st_, FE, sf, out.reshape(B * c.nv), mode, B)
+    if st == KB.PER_STATE:
+        st = _run_batch(_aba_many, _aba_many_par, B, c.P, Q, sq, V, sv, T, st_, FE, sf,
+                        out.reshape(B * c.nv), mode)
     if st:
         _raise(st, _NAMES)
     return out
