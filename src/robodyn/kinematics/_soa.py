@@ -48,6 +48,10 @@ from robodyn.kinematics._core import (
 
 SOA = 64
 """Configurations per block (lanes of each step's loop)."""
+U = np.uint64
+R1, R2, R3, R4, R5, R6 = (U(k * SOA) for k in range(1, 7))
+R7, R8, R9, R10, R11, R12 = (U(k * SOA) for k in range(7, 13))
+"""Offsets of rows 1 … 12 in a flattened (rows, SOA) workspace."""
 
 _opts = {"cache": True, "fastmath": False}
 # Helpers called once per block are inlined by numba; the per-record steps (one
@@ -107,9 +111,9 @@ def _lanes_sincos(Qs, iq, cb, SC):
 
 
 @njit(**_opts)
-def _step(kind, p, o, Qs, cb, W, src, dst, SC, QOK):
-    """W[dst:dst + 12] = W[src:src + 12] · placement · T_joint of plan record o for the
-    block's lanes (kind: a constant at every call site)."""
+def _step(kind, p, o, Qs, cb, W, SC, QOK):
+    """W[:12] = W[:12] · placement · T_joint of plan record o, in the block's lanes (kind: a
+    constant at every call site)."""
     sg, rot, a00, a01, a02, a10, a11, a12 = p[o + 1], p[o + 6], p[o + 7], p[o + 8], \
         p[o + 9], p[o + 10], p[o + 11], p[o + 12]
     a20, a21, a22, b0, b1, b2 = p[o + 13], p[o + 14], p[o + 15], p[o + 16], p[o + 17], p[o + 18]
@@ -117,26 +121,31 @@ def _step(kind, p, o, Qs, cb, W, src, dst, SC, QOK):
     iq = int(p[o + 2])
     if kind != K_FIXED and kind <= K_REV:
         _lanes_sincos(Qs, iq, cb, SC)
-    for b in range(cb):
+    # flat indices, unsigned (no negative-index wrap-around), rows SOA apart: LLVM sees
+    # constant distances between rows and vectorizes with one overlap check per pair of
+    # arrays (with 2-D indices, one per pair of rows: too many, and the loop stayed scalar)
+    Wf, Qf, Sf = W.reshape(-1), Qs.reshape(-1), SC.reshape(-1)
+    k0 = U(iq * SOA)
+    for b in range(U(cb)):
         q0 = q1 = q2 = q3 = q4 = q5 = q6 = sn = 0.0
         cs = 1.0
+        k = k0 + b
         if kind == K_FREE:
-            q0, q1, q2, q3, q4, q5, q6 = Qs[iq, b], Qs[iq + 1, b], Qs[iq + 2, b], \
-                Qs[iq + 3, b], Qs[iq + 4, b], Qs[iq + 5, b], Qs[iq + 6, b]
+            q0, q1, q2, q3, q4, q5, q6 = Qf[k], Qf[k + R1], Qf[k + R2], Qf[k + R3], \
+                Qf[k + R4], Qf[k + R5], Qf[k + R6]
         elif kind == K_PRI:
-            q0 = Qs[iq, b]
+            q0 = Qf[k]
         elif kind != K_FIXED:
-            sn, cs = SC[0, b], SC[1, b]
-        okk, mm = _record(
+            sn, cs = Sf[b], Sf[R1 + b]
+        _, mm = _record(  # (its quaternion test: below)
             kind, sg, rot, a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, b2, x, y, z,
             (q0, q1, q2, q3, q4, q5, q6), (sn, cs),
-            (W[src, b], W[src + 1, b], W[src + 2, b], W[src + 3, b], W[src + 4, b],
-             W[src + 5, b], W[src + 6, b], W[src + 7, b], W[src + 8, b], W[src + 9, b],
-             W[src + 10, b], W[src + 11, b]))
+            (Wf[b], Wf[b + R1], Wf[b + R2], Wf[b + R3], Wf[b + R4], Wf[b + R5], Wf[b + R6],
+             Wf[b + R7], Wf[b + R8], Wf[b + R9], Wf[b + R10], Wf[b + R11]))
         m00, m01, m02, m03, m10, m11, m12, m13, m20, m21, m22, m23 = mm
-        W[dst, b], W[dst + 1, b], W[dst + 2, b], W[dst + 3, b] = m00, m01, m02, m03
-        W[dst + 4, b], W[dst + 5, b], W[dst + 6, b], W[dst + 7, b] = m10, m11, m12, m13
-        W[dst + 8, b], W[dst + 9, b], W[dst + 10, b], W[dst + 11, b] = m20, m21, m22, m23
+        Wf[b], Wf[b + R1], Wf[b + R2], Wf[b + R3] = m00, m01, m02, m03
+        Wf[b + R4], Wf[b + R5], Wf[b + R6], Wf[b + R7] = m10, m11, m12, m13
+        Wf[b + R8], Wf[b + R9], Wf[b + R10], Wf[b + R11] = m20, m21, m22, m23
     if kind == K_FREE:  # _record's test of the quaternion, in a loop of its own
         for b in range(cb):
             w, x, y, z = Qs[iq + 3, b], Qs[iq + 4, b], Qs[iq + 5, b], Qs[iq + 6, b]
@@ -145,23 +154,23 @@ def _step(kind, p, o, Qs, cb, W, src, dst, SC, QOK):
 
 
 @njit(**_opts)
-def _rec(p, o, Qs, cb, W, src, dst, SC, QOK):
+def _rec(p, o, Qs, cb, W, SC, QOK):
     """_step for plan record o, dispatched on its kind."""
     kind = p[o]
     if kind == K_FIXED:
-        _step(K_FIXED, p, o, Qs, cb, W, src, dst, SC, QOK)
+        _step(K_FIXED, p, o, Qs, cb, W, SC, QOK)
     elif kind == K_RZ:
-        _step(K_RZ, p, o, Qs, cb, W, src, dst, SC, QOK)
+        _step(K_RZ, p, o, Qs, cb, W, SC, QOK)
     elif kind == K_RX:
-        _step(K_RX, p, o, Qs, cb, W, src, dst, SC, QOK)
+        _step(K_RX, p, o, Qs, cb, W, SC, QOK)
     elif kind == K_RY:
-        _step(K_RY, p, o, Qs, cb, W, src, dst, SC, QOK)
+        _step(K_RY, p, o, Qs, cb, W, SC, QOK)
     elif kind == K_REV:
-        _step(K_REV, p, o, Qs, cb, W, src, dst, SC, QOK)
+        _step(K_REV, p, o, Qs, cb, W, SC, QOK)
     elif kind == K_PRI:
-        _step(K_PRI, p, o, Qs, cb, W, src, dst, SC, QOK)
+        _step(K_PRI, p, o, Qs, cb, W, SC, QOK)
     else:
-        _step(K_FREE, p, o, Qs, cb, W, src, dst, SC, QOK)
+        _step(K_FREE, p, o, Qs, cb, W, SC, QOK)
 
 
 @njit(**_iopts)
@@ -173,14 +182,39 @@ def _identity(W, r, n):
         W[r, b] = W[r + 5, b] = W[r + 10, b] = 1.0
 
 
+@njit(**_iopts)
+def _scatter(W, so, n, stride, off, n0, cb, out):
+    """out[stride (n0 + b) + off + k] = W.flat[so[k] + b] for k < n, b < cb: the block's
+    lanes written out configuration by configuration (so: offsets of rows, unsigned)."""
+    Wf, of = W.reshape(-1), out.reshape(-1)
+    for b in range(U(cb)):
+        a = U(stride) * (U(n0) + b) + U(off)
+        for k in range(U(n)):
+            of[a + k] = Wf[so[k] + b]
+
+
+@njit(**_iopts)
+def _pose_rows(r):
+    """Row offsets of a 4 × 4 pose from a running 3 × 4 one (rows :12), a zero row (r) and a
+    row of ones (r + 1)."""
+    so = np.empty(16, np.uint64)
+    for k in range(12):
+        so[k] = k * SOA
+    so[12] = so[13] = so[14] = r * SOA
+    so[15] = (r + 1) * SOA
+    return so
+
+
 # -- frame poses -------------------------------------------------------------------------
 @njit(**_opts)
 def pose_plan_batch(p, q, out):
     """_core.pose_plan for a (B, nq) batch (C-contiguous), SOA configurations at a time."""
     B, nq = q.shape
     qf = q.reshape(-1)
-    of = out.reshape(-1)
-    W = np.empty((12, SOA))
+    W = np.empty((14, SOA))
+    W[12] = 0.0
+    W[13] = 1.0
+    so = _pose_rows(12)
     Qs = np.empty((max(nq, 1), SOA))
     SC = np.empty((2, SOA))
     QOK = np.empty(SOA, np.uint8)
@@ -191,13 +225,8 @@ def pose_plan_batch(p, q, out):
         QOK[:] = 1
         _identity(W, 0, cb)
         for i in range(int(p[0])):
-            _rec(p, PLAN_H + PLAN_R * i, Qs, cb, W, 0, 0, SC, QOK)
-        for b in range(cb):
-            a = 16 * (n0 + b)
-            for k in range(12):
-                of[a + k] = W[k, b]
-            of[a + 12] = of[a + 13] = of[a + 14] = 0.0
-            of[a + 15] = 1.0
+            _rec(p, PLAN_H + PLAN_R * i, Qs, cb, W, SC, QOK)
+        _scatter(W, so, 16, 16, 0, n0, cb, out)
         st = max(st, _status(qf, nq, n0, cb, bad, QOK))
     return st
 
@@ -209,36 +238,41 @@ def pose_plan_batch(p, q, out):
 @njit(**_opts)
 def _cols(kind, p, o, cb, W, r):
     """Columns of record o's joint after its step (W[:12]: the pose up to its body)."""
-    s, x, y, z = p[o + 1], p[o + 19], p[o + 20], p[o + 21]
-    for b in range(cb):
-        m00, m01, m02, m03 = W[0, b], W[1, b], W[2, b], W[3, b]
-        m10, m11, m12, m13 = W[4, b], W[5, b], W[6, b], W[7, b]
-        m20, m21, m22, m23 = W[8, b], W[9, b], W[10, b], W[11, b]
-        if kind == K_FREE:  # angular columns: origin and the body's axes
-            r3 = r + 18
-            W[r3, b], W[r3 + 1, b], W[r3 + 2, b] = m03, m13, m23
-            W[r3 + 3, b], W[r3 + 4, b], W[r3 + 5, b] = m00, m10, m20
-            W[r3 + 6, b], W[r3 + 7, b], W[r3 + 8, b] = m03, m13, m23
-            W[r3 + 9, b], W[r3 + 10, b], W[r3 + 11, b] = m01, m11, m21
-            W[r3 + 12, b], W[r3 + 13, b], W[r3 + 14, b] = m03, m13, m23
-            W[r3 + 15, b], W[r3 + 16, b], W[r3 + 17, b] = m02, m12, m22
+    sg, x, y, z = p[o + 1], p[o + 19], p[o + 20], p[o + 21]
+    Wf = W.reshape(-1)
+    r0 = U(r * SOA)
+    for b in range(U(cb)):
+        m00, m01, m02, m03 = Wf[b], Wf[b + R1], Wf[b + R2], Wf[b + R3]
+        m10, m11, m12, m13 = Wf[b + R4], Wf[b + R5], Wf[b + R6], Wf[b + R7]
+        m20, m21, m22, m23 = Wf[b + R8], Wf[b + R9], Wf[b + R10], Wf[b + R11]
+        k = r0 + b
+        if kind == K_FREE:  # angular columns 3, 4, 5: origin and the body's axes
+            k += R6 * U(3)
+            Wf[k], Wf[k + R1], Wf[k + R2] = m03, m13, m23
+            Wf[k + R3], Wf[k + R4], Wf[k + R5] = m00, m10, m20
+            k += R6
+            Wf[k], Wf[k + R1], Wf[k + R2] = m03, m13, m23
+            Wf[k + R3], Wf[k + R4], Wf[k + R5] = m01, m11, m21
+            k += R6
+            Wf[k], Wf[k + R1], Wf[k + R2] = m03, m13, m23
+            Wf[k + R3], Wf[k + R4], Wf[k + R5] = m02, m12, m22
         else:
             if kind == K_RX:
-                n0, n1, n2 = m00 * s, m10 * s, m20 * s
+                n0, n1, n2 = m00 * sg, m10 * sg, m20 * sg
             elif kind == K_RY:
-                n0, n1, n2 = m01 * s, m11 * s, m21 * s
+                n0, n1, n2 = m01 * sg, m11 * sg, m21 * sg
             elif kind == K_RZ:
-                n0, n1, n2 = m02 * s, m12 * s, m22 * s
+                n0, n1, n2 = m02 * sg, m12 * sg, m22 * sg
             else:
                 n0 = m00 * x + m01 * y + m02 * z
                 n1 = m10 * x + m11 * y + m12 * z
                 n2 = m20 * x + m21 * y + m22 * z
             if kind == K_PRI:
-                W[r, b], W[r + 1, b], W[r + 2, b] = n0, n1, n2
-                W[r + 3, b] = W[r + 4, b] = W[r + 5, b] = 0.0
+                Wf[k], Wf[k + R1], Wf[k + R2] = n0, n1, n2
+                Wf[k + R3] = Wf[k + R4] = Wf[k + R5] = 0.0
             else:
-                W[r, b], W[r + 1, b], W[r + 2, b] = m03, m13, m23
-                W[r + 3, b], W[r + 4, b], W[r + 5, b] = n0, n1, n2
+                Wf[k], Wf[k + R1], Wf[k + R2] = m03, m13, m23
+                Wf[k + R3], Wf[k + R4], Wf[k + R5] = n0, n1, n2
 
 
 @njit(**_opts)
@@ -247,23 +281,27 @@ def _free_lin(p, o, cb, W, r):
     l00, l01, l02, l10, l11, l12 = p[o + 7], p[o + 8], p[o + 9], p[o + 10], p[o + 11], \
         p[o + 12]
     l20, l21, l22 = p[o + 13], p[o + 14], p[o + 15]
-    for b in range(cb):
-        m00, m01, m02 = W[0, b], W[1, b], W[2, b]
-        m10, m11, m12 = W[4, b], W[5, b], W[6, b]
-        m20, m21, m22 = W[8, b], W[9, b], W[10, b]
-        # as _core._mul: (m · l) + 0 · 0 for the translation, dropped
-        W[r, b] = m00 * l00 + m01 * l10 + m02 * l20
-        W[r + 1, b] = m10 * l00 + m11 * l10 + m12 * l20
-        W[r + 2, b] = m20 * l00 + m21 * l10 + m22 * l20
-        W[r + 6, b] = m00 * l01 + m01 * l11 + m02 * l21
-        W[r + 7, b] = m10 * l01 + m11 * l11 + m12 * l21
-        W[r + 8, b] = m20 * l01 + m21 * l11 + m22 * l21
-        W[r + 12, b] = m00 * l02 + m01 * l12 + m02 * l22
-        W[r + 13, b] = m10 * l02 + m11 * l12 + m12 * l22
-        W[r + 14, b] = m20 * l02 + m21 * l12 + m22 * l22
-        W[r + 3, b] = W[r + 4, b] = W[r + 5, b] = 0.0
-        W[r + 9, b] = W[r + 10, b] = W[r + 11, b] = 0.0
-        W[r + 15, b] = W[r + 16, b] = W[r + 17, b] = 0.0
+    Wf = W.reshape(-1)
+    r0 = U(r * SOA)
+    for b in range(U(cb)):
+        m00, m01, m02 = Wf[b], Wf[b + R1], Wf[b + R2]
+        m10, m11, m12 = Wf[b + R4], Wf[b + R5], Wf[b + R6]
+        m20, m21, m22 = Wf[b + R8], Wf[b + R9], Wf[b + R10]
+        k = r0 + b  # as _core._mul (its translation, m · 0 + 0, is dropped)
+        Wf[k] = m00 * l00 + m01 * l10 + m02 * l20
+        Wf[k + R1] = m10 * l00 + m11 * l10 + m12 * l20
+        Wf[k + R2] = m20 * l00 + m21 * l10 + m22 * l20
+        Wf[k + R3] = Wf[k + R4] = Wf[k + R5] = 0.0
+        k += R6
+        Wf[k] = m00 * l01 + m01 * l11 + m02 * l21
+        Wf[k + R1] = m10 * l01 + m11 * l11 + m12 * l21
+        Wf[k + R2] = m20 * l01 + m21 * l11 + m22 * l21
+        Wf[k + R3] = Wf[k + R4] = Wf[k + R5] = 0.0
+        k += R6
+        Wf[k] = m00 * l02 + m01 * l12 + m02 * l22
+        Wf[k + R1] = m10 * l02 + m11 * l12 + m12 * l22
+        Wf[k + R2] = m20 * l02 + m21 * l12 + m22 * l22
+        Wf[k + R3] = Wf[k + R4] = Wf[k + R5] = 0.0
 
 
 @njit(**_opts)
@@ -285,90 +323,82 @@ def _col_rec(p, o, cb, W, r):
 
 @njit(**_iopts)
 def _columns(p, nv):
-    """(number of chain columns, their columns of J, 1 where n_k × (r_IE − r_Ik) is due)."""
+    """(number nc of chain columns, 1 where n_k × (r_IE − r_Ik) is due, the row offset in W
+    of each entry of J (6 × nv, row-major)): chain column j at rows 12 + 6 j …, the
+    other columns from rows 12 + 6 nc + (0, 1, 2) (zero, or C_IEᵀ 0 in the local frame)."""
     nc = 0
     for i in range(int(p[0])):
         kind = p[PLAN_H + PLAN_R * i]
         nc += 6 if kind == K_FREE else (0 if kind == K_FIXED else 1)
-    cols = np.empty(max(nc, 1), np.int64)
     rotc = np.zeros(max(nc, 1), np.uint8)
+    so = np.empty(6 * nv, np.uint64)
+    for k in range(6 * nv):
+        so[k] = (12 + 6 * nc + (k // nv) % 3) * SOA
     j = 0
     for i in range(int(p[0])):
         o = PLAN_H + PLAN_R * i
         kind = p[o]
+        if kind == K_FIXED:
+            continue
         iv = int(p[o + 3])
-        if kind == K_FREE:
-            for k in range(6):
-                cols[j + k] = iv + k
-                rotc[j + k] = k >= 3
-            j += 6
-        elif kind != K_FIXED:
-            cols[j] = iv
-            rotc[j] = kind != K_PRI
-            j += 1
-    return nc, cols, rotc
+        n = 6 if kind == K_FREE else 1
+        for c in range(n):
+            rotc[j + c] = (c >= 3) if kind == K_FREE else (kind != K_PRI)
+            for r in range(6):
+                so[r * nv + iv + c] = (12 + 6 * (j + c) + r) * SOA
+        j += n
+    return nc, rotc, so
 
 
 @njit(**_iopts)
 def _finish(nc, rotc, ref, cb, W):
     """Linear rows of rotational columns, n_k × (r_IE − r_Ik), then the reference (as
     _core._jac_plan, column by column)."""
+    Wf = W.reshape(-1)
     for j in range(nc):
-        r = 12 + 6 * j
+        r0 = U((12 + 6 * j) * SOA)
         if rotc[j]:
-            for b in range(cb):
-                e0, e1, e2 = W[3, b], W[7, b], W[11, b]
-                d0, d1, d2 = e0 - W[r, b], e1 - W[r + 1, b], e2 - W[r + 2, b]
-                n0, n1, n2 = W[r + 3, b], W[r + 4, b], W[r + 5, b]
-                W[r, b] = n1 * d2 - n2 * d1
-                W[r + 1, b] = n2 * d0 - n0 * d2
-                W[r + 2, b] = n0 * d1 - n1 * d0
+            for b in range(U(cb)):
+                e0, e1, e2 = Wf[b + R3], Wf[b + R7], Wf[b + R11]
+                k = r0 + b
+                d0, d1, d2 = e0 - Wf[k], e1 - Wf[k + R1], e2 - Wf[k + R2]
+                n0, n1, n2 = Wf[k + R3], Wf[k + R4], Wf[k + R5]
+                Wf[k] = n1 * d2 - n2 * d1
+                Wf[k + R1] = n2 * d0 - n0 * d2
+                Wf[k + R2] = n0 * d1 - n1 * d0
         if ref == REF_LOCAL:  # both blocks by C_IEᵀ
-            for b in range(cb):
-                m00, m01, m02 = W[0, b], W[1, b], W[2, b]
-                m10, m11, m12 = W[4, b], W[5, b], W[6, b]
-                m20, m21, m22 = W[8, b], W[9, b], W[10, b]
-                for blk in range(0, 6, 3):
-                    x, y, z = W[r + blk, b], W[r + blk + 1, b], W[r + blk + 2, b]
-                    W[r + blk, b] = m00 * x + m10 * y + m20 * z
-                    W[r + blk + 1, b] = m01 * x + m11 * y + m21 * z
-                    W[r + blk + 2, b] = m02 * x + m12 * y + m22 * z
+            for b in range(U(cb)):
+                m00, m01, m02 = Wf[b], Wf[b + R1], Wf[b + R2]
+                m10, m11, m12 = Wf[b + R4], Wf[b + R5], Wf[b + R6]
+                m20, m21, m22 = Wf[b + R8], Wf[b + R9], Wf[b + R10]
+                k = r0 + b
+                x, y, z = Wf[k], Wf[k + R1], Wf[k + R2]
+                Wf[k] = m00 * x + m10 * y + m20 * z
+                Wf[k + R1] = m01 * x + m11 * y + m21 * z
+                Wf[k + R2] = m02 * x + m12 * y + m22 * z
+                k += R3
+                x, y, z = Wf[k], Wf[k + R1], Wf[k + R2]
+                Wf[k] = m00 * x + m10 * y + m20 * z
+                Wf[k + R1] = m01 * x + m11 * y + m21 * z
+                Wf[k + R2] = m02 * x + m12 * y + m22 * z
         elif ref == REF_WORLD:  # v_O = v_E + r_IE × ω
-            for b in range(cb):
-                e0, e1, e2 = W[3, b], W[7, b], W[11, b]
-                w0, w1, w2 = W[r + 3, b], W[r + 4, b], W[r + 5, b]
-                W[r, b] += e1 * w2 - e2 * w1
-                W[r + 1, b] += e2 * w0 - e0 * w2
-                W[r + 2, b] += e0 * w1 - e1 * w0
+            for b in range(U(cb)):
+                e0, e1, e2 = Wf[b + R3], Wf[b + R7], Wf[b + R11]
+                k = r0 + b
+                w0, w1, w2 = Wf[k + R3], Wf[k + R4], Wf[k + R5]
+                Wf[k] += e1 * w2 - e2 * w1
+                Wf[k + R1] += e2 * w0 - e0 * w2
+                Wf[k + R2] += e0 * w1 - e1 * w0
 
 
 @njit(**_iopts)
-def _write_jac(nc, cols, ref, nv, n0, cb, W, Jf):
-    """Jf (row-major 6 × nv per configuration) from the block's columns; the other columns
-    are zero, in the local reference C_IEᵀ 0 (whose signs the single call gives them)."""
-    full = nc == nv
+def _zero_rows(W, r, cb):
+    """Rows r, r + 1, r + 2: the local reference's C_IEᵀ 0 (the single call transforms the
+    zero columns too, which gives them the signs of C_IE's columns)."""
     for b in range(cb):
-        a = 6 * nv * (n0 + b)
-        if not full:
-            if ref == REF_LOCAL:
-                z0 = W[0, b] * 0.0 + W[4, b] * 0.0 + W[8, b] * 0.0
-                z1 = W[1, b] * 0.0 + W[5, b] * 0.0 + W[9, b] * 0.0
-                z2 = W[2, b] * 0.0 + W[6, b] * 0.0 + W[10, b] * 0.0
-            else:
-                z0 = z1 = z2 = 0.0
-            for blk in range(0, 6 * nv, 3 * nv):
-                for k in range(a + blk, a + blk + nv):
-                    Jf[k] = z0
-                for k in range(a + blk + nv, a + blk + 2 * nv):
-                    Jf[k] = z1
-                for k in range(a + blk + 2 * nv, a + blk + 3 * nv):
-                    Jf[k] = z2
-        for j in range(nc):
-            k = a + cols[j]
-            r = 12 + 6 * j
-            Jf[k], Jf[k + nv], Jf[k + 2 * nv] = W[r, b], W[r + 1, b], W[r + 2, b]
-            Jf[k + 3 * nv], Jf[k + 4 * nv], Jf[k + 5 * nv] = W[r + 3, b], W[r + 4, b], \
-                W[r + 5, b]
+        W[r, b] = W[0, b] * 0.0 + W[4, b] * 0.0 + W[8, b] * 0.0
+        W[r + 1, b] = W[1, b] * 0.0 + W[5, b] * 0.0 + W[9, b] * 0.0
+        W[r + 2, b] = W[2, b] * 0.0 + W[6, b] * 0.0 + W[10, b] * 0.0
 
 
 @njit(**_opts)
@@ -380,9 +410,10 @@ def jac_plan_batch(p, q, ref, J):
     if nv == 0:
         return OK
     qf = q.reshape(-1)
-    Jf = J.reshape(-1)
-    nc, cols, rotc = _columns(p, nv)
-    W = np.empty((12 + 6 * nc, SOA))
+    nc, rotc, so = _columns(p, nv)
+    z = 12 + 6 * nc
+    W = np.empty((z + 3, SOA))
+    W[z:] = 0.0
     Qs = np.empty((max(nq, 1), SOA))
     SC = np.empty((2, SOA))
     QOK = np.empty(SOA, np.uint8)
@@ -398,30 +429,55 @@ def jac_plan_batch(p, q, ref, J):
             kind = p[o]
             if kind == K_FREE:
                 _free_lin(p, o, cb, W, r)
-            _rec(p, o, Qs, cb, W, 0, 0, SC, QOK)
+            _rec(p, o, Qs, cb, W, SC, QOK)
             if kind != K_FIXED:
                 _col_rec(p, o, cb, W, r)
                 r += 36 if kind == K_FREE else 6
         _finish(nc, rotc, ref, cb, W)
-        _write_jac(nc, cols, ref, nv, n0, cb, W, Jf)
+        if ref == REF_LOCAL and nc < nv:
+            _zero_rows(W, z, cb)
+        _scatter(W, so, 6 * nv, 6 * nv, 0, n0, cb, J)
         st = max(st, _status(qf, nq, n0, cb, bad, QOK))
     return st
 
 
 # -- forward kinematics of every body ------------------------------------------------------
+@njit(**_iopts)
+def _copy12(A, ra, B, rb, cb):
+    """B[rb:rb + 12, :cb] = A[ra:ra + 12, :cb] (A and B distinct arrays)."""
+    Af, Bf = A.reshape(-1), B.reshape(-1)
+    a0, b0 = U(ra * SOA), U(rb * SOA)
+    for b in range(U(cb)):
+        i, k = a0 + b, b0 + b
+        Bf[k], Bf[k + R1], Bf[k + R2], Bf[k + R3] = Af[i], Af[i + R1], Af[i + R2], Af[i + R3]
+        Bf[k + R4], Bf[k + R5], Bf[k + R6], Bf[k + R7] = Af[i + R4], Af[i + R5], Af[i + R6], \
+            Af[i + R7]
+        Bf[k + R8], Bf[k + R9], Bf[k + R10], Bf[k + R11] = Af[i + R8], Af[i + R9], \
+            Af[i + R10], Af[i + R11]
+
+
 @njit(**_opts)
 def fk_plan_batch(p, q, T):
     """_core.fk_plan for a (B, nq) batch (C-contiguous): T (B, nb, 4, 4), SOA
-    configurations at a time (12 rows per body; rows 12 nb … 12 nb + 11: the world)."""
+    configurations at a time. The running pose (W, in place) is saved to WB (12 rows per
+    body, then the world's) where a later body that is not the next one hangs from it."""
     B, nq = q.shape
     nb = int(p[0])
     qf = q.reshape(-1)
-    Tf = T.reshape(-1)
-    W = np.empty((12 * (nb + 1), SOA))
+    W = np.empty((14, SOA))
+    W[12] = 0.0
+    W[13] = 1.0
+    so = _pose_rows(12)
+    WB = np.empty((12 * (nb + 1), SOA))
     Qs = np.empty((max(nq, 1), SOA))
     SC = np.empty((2, SOA))
     QOK = np.empty(SOA, np.uint8)
-    _identity(W, 12 * nb, SOA)
+    _identity(WB, 12 * nb, SOA)
+    keep = np.zeros(nb + 1, np.uint8)
+    for i in range(nb):
+        par = int(p[PLAN_H + PLAN_R * i + 4])
+        if par >= 0 and par != i - 1:
+            keep[par] = 1
     st = OK
     for n0 in range(0, B, SOA):
         cb = min(SOA, B - n0)
@@ -430,13 +486,11 @@ def fk_plan_batch(p, q, T):
         for i in range(nb):
             o = PLAN_H + PLAN_R * i
             par = int(p[o + 4])
-            _rec(p, o, Qs, cb, W, 12 * (par if par >= 0 else nb), 12 * int(p[o + 5]), SC, QOK)
-        for b in range(cb):
-            a = 16 * nb * (n0 + b)
-            for i in range(nb):
-                for k in range(12):
-                    Tf[a + 16 * i + k] = W[12 * i + k, b]
-                Tf[a + 16 * i + 12] = Tf[a + 16 * i + 13] = Tf[a + 16 * i + 14] = 0.0
-                Tf[a + 16 * i + 15] = 1.0
+            if par != i - 1 or i == 0:
+                _copy12(WB, 12 * (par if par >= 0 else nb), W, 0, cb)
+            _rec(p, o, Qs, cb, W, SC, QOK)
+            if keep[i]:
+                _copy12(W, 0, WB, 12 * i, cb)
+            _scatter(W, so, 16, 16 * nb, 16 * i, n0, cb, T)
         st = max(st, _status(qf, nq, n0, cb, bad, QOK))
     return st
