@@ -61,21 +61,38 @@ _iopts = {**_opts, "inline": "always"}
 
 
 @njit(**_iopts)
-def _gather(qf, nq, n0, cb, Qs, SC):
-    """Qs[r, b] = q of configuration n0 + b, coordinate r; True if one is not finite."""
-    for b in range(cb):
-        k = (n0 + b) * nq
-        for r in range(nq):
-            Qs[r, b] = qf[k + r]
-    for b in range(cb):
-        SC[0, b] = 0.0
-    for r in range(nq):
-        for b in range(cb):
-            SC[0, b] += Qs[r, b] - Qs[r, b]
-    t = 0.0
-    for b in range(cb):
-        t += SC[0, b]
-    return t != 0.0
+def _used(p, nq):
+    """The coordinates that plan p reads (unsigned), in order."""
+    n = 0
+    for i in range(int(p[0])):
+        kind = p[PLAN_H + PLAN_R * i]
+        n += 7 if kind == K_FREE else (0 if kind == K_FIXED else 1)
+    used = np.empty(n, np.uint64)
+    n = 0
+    for i in range(int(p[0])):
+        o = PLAN_H + PLAN_R * i
+        m = 7 if p[o] == K_FREE else (0 if p[o] == K_FIXED else 1)
+        for k in range(m):
+            used[n + k] = int(p[o + 2]) + k
+        n += m
+    return used
+
+
+@njit(**_iopts)
+def _gather(qf, nq, used, n0, cb, Qs):
+    """Qs[r, b] = coordinate r of configuration n0 + b for the coordinates r the plan reads;
+    True if any coordinate of the block's configurations is not finite (as the single
+    calls test all of q)."""
+    n = 0
+    for k in range(U(n0 * nq), U((n0 + cb) * nq)):
+        x = qf[k]
+        n += (x - x) != 0.0
+    Qf = Qs.reshape(-1)
+    for b in range(U(cb)):
+        k = (U(n0) + b) * U(nq)
+        for r in used:
+            Qf[r * U(SOA) + b] = qf[k + r]
+    return n != 0
 
 
 @njit(**_iopts)
@@ -194,15 +211,18 @@ def _scatter(W, so, n, stride, off, n0, cb, out):
 
 
 @njit(**_iopts)
-def _pose_rows(r):
-    """Row offsets of a 4 × 4 pose from a running 3 × 4 one (rows :12), a zero row (r) and a
-    row of ones (r + 1)."""
-    so = np.empty(16, np.uint64)
-    for k in range(12):
-        so[k] = k * SOA
-    so[12] = so[13] = so[14] = r * SOA
-    so[15] = (r + 1) * SOA
-    return so
+def _write_pose(W, stride, off, n0, cb, out):
+    """out[stride (n0 + b) + off:][:16] = the 4 × 4 pose of lane b (W[:12], its top rows)."""
+    Wf, of = W.reshape(-1), out.reshape(-1)
+    for b in range(U(cb)):
+        a = U(stride) * (U(n0) + b) + U(off)
+        of[a], of[a + 1], of[a + 2], of[a + 3] = Wf[b], Wf[b + R1], Wf[b + R2], Wf[b + R3]
+        of[a + 4], of[a + 5], of[a + 6], of[a + 7] = Wf[b + R4], Wf[b + R5], Wf[b + R6], \
+            Wf[b + R7]
+        of[a + 8], of[a + 9], of[a + 10], of[a + 11] = Wf[b + R8], Wf[b + R9], Wf[b + R10], \
+            Wf[b + R11]
+        of[a + 12] = of[a + 13] = of[a + 14] = 0.0
+        of[a + 15] = 1.0
 
 
 # -- frame poses -------------------------------------------------------------------------
@@ -211,22 +231,20 @@ def pose_plan_batch(p, q, out):
     """_core.pose_plan for a (B, nq) batch (C-contiguous), SOA configurations at a time."""
     B, nq = q.shape
     qf = q.reshape(-1)
-    W = np.empty((14, SOA))
-    W[12] = 0.0
-    W[13] = 1.0
-    so = _pose_rows(12)
+    W = np.empty((12, SOA))
     Qs = np.empty((max(nq, 1), SOA))
+    used = _used(p, nq)
     SC = np.empty((2, SOA))
     QOK = np.empty(SOA, np.uint8)
     st = OK
     for n0 in range(0, B, SOA):
         cb = min(SOA, B - n0)
-        bad = _gather(qf, nq, n0, cb, Qs, SC)
+        bad = _gather(qf, nq, used, n0, cb, Qs)
         QOK[:] = 1
         _identity(W, 0, cb)
         for i in range(int(p[0])):
             _rec(p, PLAN_H + PLAN_R * i, Qs, cb, W, SC, QOK)
-        _scatter(W, so, 16, 16, 0, n0, cb, out)
+        _write_pose(W, 16, 0, n0, cb, out)
         st = max(st, _status(qf, nq, n0, cb, bad, QOK))
     return st
 
@@ -415,12 +433,13 @@ def jac_plan_batch(p, q, ref, J):
     W = np.empty((z + 3, SOA))
     W[z:] = 0.0
     Qs = np.empty((max(nq, 1), SOA))
+    used = _used(p, nq)
     SC = np.empty((2, SOA))
     QOK = np.empty(SOA, np.uint8)
     st = OK
     for n0 in range(0, B, SOA):
         cb = min(SOA, B - n0)
-        bad = _gather(qf, nq, n0, cb, Qs, SC)
+        bad = _gather(qf, nq, used, n0, cb, Qs)
         QOK[:] = 1
         _identity(W, 0, cb)
         r = 12
@@ -464,12 +483,10 @@ def fk_plan_batch(p, q, T):
     B, nq = q.shape
     nb = int(p[0])
     qf = q.reshape(-1)
-    W = np.empty((14, SOA))
-    W[12] = 0.0
-    W[13] = 1.0
-    so = _pose_rows(12)
+    W = np.empty((12, SOA))
     WB = np.empty((12 * (nb + 1), SOA))
     Qs = np.empty((max(nq, 1), SOA))
+    used = _used(p, nq)
     SC = np.empty((2, SOA))
     QOK = np.empty(SOA, np.uint8)
     _identity(WB, 12 * nb, SOA)
@@ -481,7 +498,7 @@ def fk_plan_batch(p, q, T):
     st = OK
     for n0 in range(0, B, SOA):
         cb = min(SOA, B - n0)
-        bad = _gather(qf, nq, n0, cb, Qs, SC)
+        bad = _gather(qf, nq, used, n0, cb, Qs)
         QOK[:] = 1
         for i in range(nb):
             o = PLAN_H + PLAN_R * i
@@ -491,6 +508,6 @@ def fk_plan_batch(p, q, T):
             _rec(p, o, Qs, cb, W, SC, QOK)
             if keep[i]:
                 _copy12(W, 0, WB, 12 * i, cb)
-            _scatter(W, so, 16, 16 * nb, 16 * i, n0, cb, T)
+            _write_pose(W, 16 * nb, 16 * i, n0, cb, T)
         st = max(st, _status(qf, nq, n0, cb, bad, QOK))
     return st
