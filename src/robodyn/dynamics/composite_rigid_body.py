@@ -36,6 +36,7 @@ _crba_many_par = lazy(globals(), "_crba_many_par", K.crba_many_par, *_BATCH)
 _minv_many = lazy(globals(), "_minv_many", K.minv_many, *_BATCH)
 _minv_many_par = lazy(globals(), "_minv_many_par", K.minv_many_par, *_BATCH)
 _crba_block = lazy(globals(), "_crba_block", KB.crba_block, P1, P1, I64, P1, I64)
+_minv_block = lazy(globals(), "_minv_block", KB.minv_block, *_BATCH[:-1])
 _NAMES = ("q", "v", "a", "f_ext")
 
 
@@ -45,8 +46,9 @@ def _batched(model: Model, q, many, many_par) -> np.ndarray:
     bshape, B, ((Q, sq),) = _flatten([(_arr(q, "q", c.qs), "q", c.qs)])
     M = np.empty((*bshape, nv, nv))
     st = KB.PER_STATE
-    if many is _crba_many and not _parallel(B, True):  # the SOA block kernel
-        st = _crba_block(c.P, Q, sq, M.reshape(B * nv * nv), B)
+    if not _parallel(B, True):  # the SOA block kernels
+        block = _crba_block if many is _crba_many else _minv_block
+        st = block(c.P, Q, sq, M.reshape(B * nv * nv), B)
     if st == KB.PER_STATE:
         st = _run_batch(many, many_par, B, c.P, Q, sq, M.reshape(B * nv * nv))
     if st:
