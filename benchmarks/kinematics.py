@@ -215,14 +215,29 @@ model (forward kinematics) or per frame (the frame's chain, root first), cached 
 Model; single calls go straight to the compiled entry point after a type/shape/dtype
 check, with no other numpy call. sin and cos of joint angles come from a branch-free
 polynomial (FreeBSD msun's argument reduction and kernels; ≤ 1 ulp, libm beyond
-|q| = 1e5), ≈ 2 ns a pair in SIMD lanes against ≈ 20 ns for libm's. Batches of frame
-poses run as a structure of arrays: 64 configurations at a time, record after record,
-each record one loop over the configurations that LLVM vectorizes; each lane does the
-single call's arithmetic, so batch == loop bit for bit (tests/kinematics/test_soa_batches.py).
-The same layout for forward kinematics of all bodies gained 20 % on the Panda and lost
-15 % on ANYmal C against the per-configuration loop, which forward kinematics and frame
-Jacobians keep. Batches are serial: on this shared 2-core machine the opt-in parallel
-kernels (``ROBODYN_KINEMATICS_PARALLEL_MIN``) paid only while the other core was idle.
+|q| = 1e5), ≈ 2 ns a pair in SIMD lanes against ≈ 20 ns for libm's.
+
+Batches (``robodyn/kinematics/_soa.py``): frame poses, frame Jacobians (every reference,
+body points too) and forward kinematics run as a structure of arrays, 64 configurations
+at a time, plan record after plan record, each record one loop over the configurations
+that LLVM vectorizes (4 lanes of AVX2 here). The block's q is first copied into
+(coordinate, lane) order, so that sin/cos run in the lanes too (the previous pose batch
+read q with a stride and left them scalar). The workspaces are flat, indexed unsigned
+(no negative-index wrap-around) with rows 64 apart: LLVM then needs one overlap check per
+pair of arrays, where 2-D indices needed one per pair of rows and the loops of the free
+joint and of the Jacobian columns stayed scalar. Jacobian columns are built in lanes (the
+joint's world axis and origin as its record passes, the cross products n_k × (r_IE −
+r_Ik) and the reference at the end) and written out per block through a map of row
+offsets; forward kinematics keeps only the poses that a later, non-adjacent body hangs
+from. Each lane does the single call's arithmetic in the same order (no fast-math, no FMA
+contraction), so a batch equals the loop of single calls bit for bit, signs of zeros
+included, with the same status codes (tests/kinematics/test_soa_batches.py). A step costs
+≈ 4 ns a configuration (half of it sin/cos); forward kinematics of all bodies spends about
+half its time writing its (B, nb, 4, 4) result (ANYmal C: 1.7 kB per configuration), so it
+stays near 4× the Pinocchio loop. Cold compile of the three batch kernels: ≈ 25 s CPU.
+Batches are serial: on this shared 2-core machine the opt-in parallel kernels
+(``ROBODYN_KINEMATICS_PARALLEL_MIN``, one configuration at a time) paid only while the
+other core was idle.
 
 Where the single-call time goes (Panda, CPU time): entering the compiled entry point
 with three arrays ≈ 0.2 µs (numba wraps each array in a new MemInfo), the output
