@@ -232,12 +232,16 @@ offsets; forward kinematics keeps only the poses that a later, non-adjacent body
 from. Each lane does the single call's arithmetic in the same order (no fast-math, no FMA
 contraction), so a batch equals the loop of single calls bit for bit, signs of zeros
 included, with the same status codes (tests/kinematics/test_soa_batches.py). A step costs
-≈ 4 ns a configuration (half of it sin/cos); forward kinematics of all bodies spends about
-half its time writing its (B, nb, 4, 4) result (ANYmal C: 1.7 kB per configuration), so it
-stays near 4× the Pinocchio loop. Cold compile of the three batch kernels: ≈ 25 s CPU.
-Batches are serial: on this shared 2-core machine the opt-in parallel kernels
-(``ROBODYN_KINEMATICS_PARALLEL_MIN``, one configuration at a time) paid only while the
-other core was idle.
+≈ 4 ns a configuration (half of it sin/cos). What is left is mostly memory: a batched
+Jacobian of ANYmal C writes 6 × 18 doubles per configuration (≈ 0.04 µs of its ≈ 0.1),
+forward kinematics 16 nb doubles (Panda 0.9 kB, ANYmal C 1.7 kB per configuration:
+allocating and filling such an array alone takes 0.03–0.06 / 0.06–0.13 µs per
+configuration here, the more when the interleaved Pinocchio loop has just run), about
+half its time, which keeps it under 5× the Pinocchio loop. Alone (no Pinocchio loop in
+between) the batches are 10–30 % faster than in this table. Cold compile of the three
+batch kernels: ≈ 25 s CPU. Batches are serial: on this shared 2-core machine the opt-in
+parallel kernels (``ROBODYN_KINEMATICS_PARALLEL_MIN``, one configuration at a time)
+paid only while the other core was idle.
 
 Where the single-call time goes (Panda, CPU time): entering the compiled entry point
 with three arrays ≈ 0.2 µs (numba wraps each array in a new MemInfo), the output
