@@ -177,6 +177,15 @@ def bench_robot(label, model, frame, pm, pfid, n_batch, number, repeat):
             (t_par, m_par), (t_pw, m_pw) = interleaved_us((par, theirs), 1, r)
             rows.append((label, f"{name}, batch, parallel (opt-in; wall-clock)", t_par / n_batch,
                          None, t_pw / n_batch, m_par / m_pw))
+
+    def pin_fk_arrays():  # the same output as ours: a (B, nb, 4, 4) array
+        return np.array([(pin.forwardKinematics(pm, pd, x), [M.homogeneous for M in pd.oMi])[1]
+                         for x in Qp])
+
+    ours = batched[0][1]
+    (t_rd, m_rd), (t_pin, m_pin) = interleaved_us((ours, pin_fk_arrays), 1, 3, SINGLE_TIMER)
+    rows.append((label, f"forward kinematics, poses read out as an array, batch of {n_batch}",
+                 t_rd / n_batch, None, t_pin / n_batch, m_rd / m_pin))
     return rows
 
 
