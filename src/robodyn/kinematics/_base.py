@@ -303,6 +303,19 @@ K = _Kernels()
 """Single-call kernels (fast entry points; arguments must match exactly)."""
 
 
+def entry(namespace: dict, var: str, name: str):
+    """A stand-in for kernel ``name`` kept in ``namespace[var]`` (a module's globals): its
+    first call loads the compiled entry point and puts it in ``namespace[var]``, so that
+    the single-call wrappers call it with one global lookup."""
+
+    def first(*args):
+        res = getattr(K, name)(*args)
+        namespace[var] = getattr(K, name)
+        return res
+
+    return first
+
+
 class _Dispatchers:
     """The numba dispatchers themselves (safe for any argument types; used for batches)."""
 

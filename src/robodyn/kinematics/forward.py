@@ -28,6 +28,7 @@ from robodyn.kinematics._base import (
     cache,
     check_out,
     copy_out,
+    entry,
     raise_status,
     ref_code,
     run_batch,
@@ -114,6 +115,9 @@ class Kinematics:
 
 _S44 = (4, 4)
 _new = object.__new__
+_empty = np.empty
+_fk = entry(globals(), "_fk", "fk_plan")
+_pose = entry(globals(), "_pose", "pose_plan")
 
 
 def _kin(c: ModelCache, T: np.ndarray) -> Kinematics:
@@ -140,9 +144,9 @@ def forward_kinematics(model: Model, q, out: np.ndarray | None = None) -> Kinema
         c = model.__dict__[_KEY]
     except (KeyError, AttributeError):
         c = cache(model)
-    if type(q) is ND and q.dtype is F64 and q.shape == c.qshape:
-        T = np.empty(c.fkshape) if out is None else check_out(out, c.fkshape)
-        st = K.fk_plan(c.fkplan, q, T)
+    if type(q) is ND and q.shape == c.qshape and q.dtype is F64:
+        T = _empty(c.fkshape) if out is None else check_out(out, c.fkshape)
+        st = _fk(c.fkplan, q, T)
         if st:
             raise_status(st)
         k = _new(Kinematics)
@@ -179,15 +183,16 @@ def frame_pose(model: Model, q, frame: str | int, out: np.ndarray | None = None)
     """
     try:
         c = model.__dict__[_KEY]
-    except (KeyError, AttributeError):
-        c = cache(model)
-    try:
         p = c.plans[frame]
-    except (KeyError, TypeError):
-        p = c.plan(frame)
-    if type(q) is ND and q.dtype is F64 and q.shape == c.qshape:
-        res = np.empty(_S44) if out is None else check_out(out, _S44)
-        st = K.pose_plan(p, q, res)
+    except (KeyError, TypeError, AttributeError):
+        c = cache(model)
+        try:
+            p = c.plans[frame]
+        except (KeyError, TypeError):
+            p = c.plan(frame)
+    if type(q) is ND and q.shape == c.qshape and q.dtype is F64:
+        res = _empty(_S44) if out is None else check_out(out, _S44)
+        st = _pose(p, q, res)
         if st:
             raise_status(st)
         return res

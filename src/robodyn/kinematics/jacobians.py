@@ -46,6 +46,7 @@ from robodyn.kinematics._base import (
     cache,
     check_out,
     copy_out,
+    entry,
     is_q,
     raise_status,
     ref_code,
@@ -64,6 +65,8 @@ __all__ = [
 ]
 
 _WA = 0
+_empty = np.empty
+_jac = entry(globals(), "_jac", "jac_plan")
 
 
 def _spec(c: ModelCache, frame, point):
@@ -108,9 +111,9 @@ def frame_jacobian(model: Model, q, frame: str | int, reference: str = "world_al
     else:
         p = c.point_plan(frame, point)
     r = 0 if reference == "world_aligned" else ref_code(reference)
-    if type(q) is ND and q.dtype is F64 and q.shape == c.qshape:
-        res = np.empty(c.jshape) if out is None else check_out(out, c.jshape)
-        st = K.jac_plan(p, q, r, res)
+    if type(q) is ND and q.shape == c.qshape and q.dtype is F64:
+        res = _empty(c.jshape) if out is None else check_out(out, c.jshape)
+        st = _jac(p, q, r, res)
         if st:
             raise_status(st)
         return res
