@@ -33,7 +33,7 @@ from robodyn.dynamics._spatial import (
     rot_sym,
 )
 
-NC = 22  # rows per body: C, p (12), composite m, h, Θ_O (10)
+NC = 32  # rows per body: C, p (12), composite m, h, Θ_O (10), its increment to the parent's
 PER_STATE = -1
 """Returned by :func:`crba_block` for a model it does not handle (use the per-state kernel)."""
 
@@ -53,10 +53,10 @@ def _sdot(kind, sg, x, y, z, f0, f1, f2, f3, f4, f5):
 
 
 @njit(**IOPTS)
-def _composite_to_parent(cb, W, b0, pb, G):
+def _composite_to_parent(cb, W, b0, pb):
     """_crba.composite_to_parent in lanes: W[pb : pb + 10] += body b0's composite moved (the
-    increments go to G first, then row by row into the parent's rows: a loop that writes
-    another body's rows at a run-time distance stays scalar)."""
+    increments go to rows 22 … 31 of the body first, then row by row into the parent's rows:
+    a loop that touches other rows than those at fixed distances stays scalar)."""
     for b in range(cb):
         c00, c01, c02 = W[b0, b], W[b0 + 1, b], W[b0 + 2, b]
         c10, c11, c12 = W[b0 + 3, b], W[b0 + 4, b], W[b0 + 5, b]
@@ -70,19 +70,19 @@ def _composite_to_parent(cb, W, b0, pb, G):
                                          W[b0 + 16, b], W[b0 + 17, b], W[b0 + 18, b],
                                          W[b0 + 19, b], W[b0 + 20, b], W[b0 + 21, b])
         s = 2.0 * (hr0 * p0 + hr1 * p1 + hr2 * p2) + m * (p0 * p0 + p1 * p1 + p2 * p2)
-        G[0, b] = m
-        G[1, b] = hr0 + m * p0
-        G[2, b] = hr1 + m * p1
-        G[3, b] = hr2 + m * p2
-        G[4, b] = xx + s - 2.0 * p0 * hr0 - m * p0 * p0
-        G[5, b] = yy + s - 2.0 * p1 * hr1 - m * p1 * p1
-        G[6, b] = zz + s - 2.0 * p2 * hr2 - m * p2 * p2
-        G[7, b] = xy - p0 * hr1 - hr0 * p1 - m * p0 * p1
-        G[8, b] = xz - p0 * hr2 - hr0 * p2 - m * p0 * p2
-        G[9, b] = yz - p1 * hr2 - hr1 * p2 - m * p1 * p2
+        W[b0 + 22, b] = m
+        W[b0 + 23, b] = hr0 + m * p0
+        W[b0 + 24, b] = hr1 + m * p1
+        W[b0 + 25, b] = hr2 + m * p2
+        W[b0 + 26, b] = xx + s - 2.0 * p0 * hr0 - m * p0 * p0
+        W[b0 + 27, b] = yy + s - 2.0 * p1 * hr1 - m * p1 * p1
+        W[b0 + 28, b] = zz + s - 2.0 * p2 * hr2 - m * p2 * p2
+        W[b0 + 29, b] = xy - p0 * hr1 - hr0 * p1 - m * p0 * p1
+        W[b0 + 30, b] = xz - p0 * hr2 - hr0 * p2 - m * p0 * p2
+        W[b0 + 31, b] = yz - p1 * hr2 - hr1 * p2 - m * p1 * p2
     for k in range(10):
         for b in range(cb):
-            W[pb + k, b] += G[k, b]
+            W[pb + k, b] += W[b0 + 22 + k, b]
 
 
 @njit(**IOPTS)
@@ -239,7 +239,7 @@ def _mass_lanes(P, Qs, cb, W, Ms, Fs, G, GX, SC, zr, nz):
     for i in range(nb - 1, 0, -1):
         par = int(P[H + R * i + 2])
         if par >= 0:
-            _composite_to_parent(cb, W, NC * i, NC * par + 12, G)
+            _composite_to_parent(cb, W, NC * i, NC * par + 12)
     for k in range(nz):  # entries the passes below leave alone (the others are written)
         r = zr[k]
         for b in range(cb):
@@ -295,7 +295,9 @@ def _mass_lanes(P, Qs, cb, W, Ms, Fs, G, GX, SC, zr, nz):
 @njit(**IOPTS)
 def _write(Ms, nn, n0, cb, M):
     """M[(n0 + b) nn + r] = Ms[r, b]: state after state (the block's output is one
-    contiguous stretch, written in order)."""
+    contiguous stretch, written in order). Ms has SOA + 1 columns: with rows 512 bytes
+    apart the column reads alias the sequential stores modulo 4 KiB, and this loop ran
+    2.7× slower (ANYmal C, 324 rows)."""
     for b in range(cb):
         k = (n0 + b) * nn
         for r in range(nn):
@@ -311,7 +313,7 @@ def crba_block(P, Q, sq, M, B):
         return PER_STATE
     W = np.empty((NC * nb + 1, SOA))
     Qs = np.empty((max(nq, 1), SOA))
-    Ms = np.empty((max(nv * nv, 1), SOA))
+    Ms = np.empty((max(nv * nv, 1), SOA + 1))  # + 1: see _write
     Fs = np.empty((9, SOA))
     G = np.empty((36, SOA))
     GX = np.empty((36, SOA))
@@ -419,7 +421,7 @@ def minv_block(P, Q, sq, MI, B):
     nn = nv * nv
     W = np.empty((NC * nb + 1, SOA))
     Qs = np.empty((max(nq, 1), SOA))
-    Ms = np.empty((max(nn, 1), SOA))
+    Ms = np.empty((max(nn, 1), SOA + 1))  # + 1: see _write
     Li = np.empty((max(nn, 1), SOA))
     Fs = np.empty((9, SOA))
     G = np.empty((36, SOA))
