@@ -1,13 +1,19 @@
-"""A compiled (numba) simulation loop for the common case: fixed-base robot, joint PD, RK4.
+"""A compiled (numba) simulation loop for the common cases: a robot under joint PD with RK4.
 
 :func:`~robodyn.sim.loop.simulate` hands a run here when it is eligible
-(:func:`eligible`): a :class:`~robodyn.sim.robot.RobotSystem` of a fixed-base
-model without contacts, external wrenches or a sensor, under a
-:class:`~robodyn.sim.controllers.JointPD` whose period is a multiple of dt,
-with RK4. The whole loop — PD (with gravity compensation), torque limits,
-Coulomb friction, four ABA calls per step, the divergence check and the log —
-runs compiled, one rollout per thread for batches. Its results equal the
-Python loop's to rounding.
+(:func:`eligible`): a :class:`~robodyn.sim.robot.RobotSystem` (fixed or
+floating base, with or without :class:`~robodyn.sim.contacts.SoftContact`
+sets; no hard contacts, external wrenches or sensor) under a
+:class:`~robodyn.sim.controllers.JointPD` whose period is a multiple of dt (or
+no controller: a constant input), with RK4. The whole loop — PD (with gravity
+compensation), torque limits, Coulomb friction, the soft-contact forces, four
+ABA calls per step, the divergence check and the log — runs compiled, one
+rollout per thread for batches. Its results equal the Python loop's to rounding.
+
+Two kernels: a fixed-base robot without contacts runs :func:`_rollout` here;
+a floating base or soft contacts run the general kernel of
+:mod:`robodyn.sim._compiled_contacts` (x ⊕ δ on the manifold, the contact
+points' frame plans through the kinematics core).
 
 It calls the dynamics kernels ``aba1(P, q, v, tau, qdd, mode)`` and
 ``gravity1(P, q, tau)`` on the model's packed plan P directly; when they are
@@ -26,26 +32,30 @@ from robodyn.sim.trajectory import Trajectory
 
 
 def _invalidate_stale_cache() -> None:
-    """Drop this module's numba cache when the dynamics kernels it inlines have changed.
+    """Drop the compiled loops' numba caches when the kernels they embed have changed.
 
-    Numba keys a cached function by its own source file only; the compiled loop
-    embeds the ABA and gravity kernels, so their files' stamps are checked too.
+    Numba keys a cached function by its own source file only; the compiled loops
+    embed the ABA and gravity kernels, the kinematics plan walk (kinematics/_core.py)
+    and x ⊕ δ (sim/robot.py), so those files' stamps are checked too.
     """
     import os
     from pathlib import Path
 
     try:
         here = Path(__file__).resolve()
-        dyn = here.parent.parent / "dynamics"
-        stamp = ";".join(f"{f.name}:{f.stat().st_mtime_ns}:{f.stat().st_size}"
-                         for f in sorted(dyn.glob("_*.py")))
+        pkg = here.parent.parent
+        files = [*sorted((pkg / "dynamics").glob("_*.py")), pkg / "kinematics" / "_core.py",
+                 here.parent / "robot.py"]
+        stamp = ";".join(f"{f.parent.name}/{f.name}:{f.stat().st_mtime_ns}:{f.stat().st_size}"
+                         for f in files)
         cache = here.parent / "__pycache__"
         mark = cache / "_compiled.kernels-stamp"
         if mark.is_file() and mark.read_text() == stamp:
             return
         if cache.is_dir():
-            for f in cache.glob("_compiled.*.nb[ic]"):
-                f.unlink()
+            for pat in ("_compiled.*.nb[ic]", "_compiled_contacts.*.nb[ic]"):
+                for f in cache.glob(pat):
+                    f.unlink()
         cache.mkdir(exist_ok=True)
         tmp = cache / f"_compiled.kernels-stamp.{os.getpid()}"
         tmp.write_text(stamp)
@@ -72,9 +82,25 @@ PARALLEL_MIN = 8  # rollouts from which a batch runs one rollout per thread
 AUTO_MIN_STEPS = 100_000  # engine="auto" compiles the loop (~30 s once) from this many steps
 
 
-def worth_it(steps: int) -> bool:
-    """engine="auto": use the compiled loop when it is compiled already or the run is long."""
-    return steps >= AUTO_MIN_STEPS or bool(_rollout.signatures)
+def _general(system, controller) -> bool:
+    """True when the run needs the general kernel (floating base, soft contacts, no PD)."""
+    return bool(system.contacts) or len(system._fq) > 0 or controller is None
+
+
+def _kernels(general: bool):
+    """(_rollout, _rollouts) of the fixed-base or the general kernel."""
+    if general:
+        from robodyn.sim import _compiled_contacts as cc
+
+        return cc._rollout, cc._rollouts
+    return _rollout, _rollouts
+
+
+def worth_it(steps: int, system=None, controller=False) -> bool:
+    """engine="auto": use the compiled loop when it is compiled already or the run is long
+    (the kernel that would take ``system`` and ``controller``; without them the fixed-base one)."""
+    general = system is not None and _general(system, controller)
+    return steps >= AUTO_MIN_STEPS or bool(_kernels(general)[0].signatures)
 
 
 def eligible(system, controller, integrator, sensor, x0) -> bool:
@@ -85,20 +111,20 @@ def eligible(system, controller, integrator, sensor, x0) -> bool:
     from robodyn.sim.integrators import RK4
     from robodyn.sim.robot import RobotSystem
 
-    if type(system) is not RobotSystem or type(controller) is not JointPD:
+    if type(system) is not RobotSystem or not (controller is None or type(controller) is JointPD):
         return False
     if not (integrator == "rk4" or type(integrator) is RK4):
         return False
-    if (system.contacts or system.hard is not None or system._fext_const is not None
-            or system._fext_fun is not None or len(system._fq)):
+    if (system.hard is not None or system._fext_const is not None
+            or system._fext_fun is not None):
         return False
-    if controller.system is not system or np.ndim(x0) not in (1, 2):
+    if controller is not None and controller.system is not system:
         return False
-    return True
+    return np.ndim(x0) in (1, 2)
 
 
 def _every(controller, dt: float) -> int | None:
-    rate = controller.rate
+    rate = None if controller is None else controller.rate
     if rate is None:
         return 1
     k = round(1.0 / (float(rate) * dt))
@@ -193,8 +219,11 @@ def _rollouts(P, X0, nq, nv, act, qidx, kp, kd, QD, vd, gcomp, lim, coul, veps, 
 
 
 def run(system, x0: np.ndarray, t0: float, n: int, dt: float, controller, log_every: int,
-        divergence_bound: float):
-    """The compiled loop; returns (T, X, U, signals, info) or None when not applicable."""
+        divergence_bound: float, u=None):
+    """The compiled loop; returns (T, X, U, signals, info) or None when not applicable.
+
+    Without a controller the input is the constant ``u`` (default zeros), (nu,) or (B, nu).
+    """
     every = _every(controller, dt)
     if every is None:
         return None
@@ -203,33 +232,56 @@ def run(system, x0: np.ndarray, t0: float, n: int, dt: float, controller, log_ev
     from robodyn.errors import SimulationError
 
     model = system.model
-    nq, nv = model.nq, model.nv
+    nq, nv, nu = model.nq, model.nv, system.nu
     batched = x0.ndim == 2
     X0 = np.ascontiguousarray(x0.reshape(-1, nq + nv))
     B = X0.shape[0]
-    controller.reset()
-    qd = controller.q_des
-    QD = X0[:, controller.q_index].copy() if qd is None else \
-        np.ascontiguousarray(np.broadcast_to(qd, (B, system.nu)), dtype=float)
-    vd = np.ascontiguousarray(np.broadcast_to(controller.v_des, (system.nu,)), dtype=float)
+    if controller is None:
+        uc = np.zeros(nu) if u is None else np.asarray(u, dtype=float)
+        if uc.shape not in ((nu,), (B, nu)) or (uc.ndim == 2 and not batched):
+            return None
+        UF = np.ascontiguousarray(np.broadcast_to(uc, (B, nu)), dtype=float)
+        QD, vd = np.zeros((B, nu)), np.zeros(nu)
+        qidx = np.zeros(nu, dtype=np.int64)
+        kp = kd = np.zeros(nu)
+        gcomp = False
+    else:
+        controller.reset()
+        qd = controller.q_des
+        QD = X0[:, controller.q_index].copy() if qd is None else \
+            np.ascontiguousarray(np.broadcast_to(qd, (B, nu)), dtype=float)
+        vd = np.ascontiguousarray(np.broadcast_to(controller.v_des, (nu,)), dtype=float)
+        UF = np.zeros((B, nu))
+        qidx, kp, kd = controller.q_index, controller.kp, controller.kd
+        gcomp = bool(controller.gravity_compensation)
     mode = USE_V | USE_A | USE_GRAVITY | (USE_DAMPING if system.damping else 0)
     n_log = n // log_every + 1 + (1 if n % log_every else 0)
     XL = np.full((B, n_log, nq + nv), np.nan)
-    UL = np.zeros((B, n_log, system.nu))
-    EL = np.zeros((B, n_log, system.nu))
+    UL = np.zeros((B, n_log, nu))
+    EL = np.zeros((B, n_log, nu))
     ST = np.zeros((B, 2), dtype=np.int64)
     P = _dyn_cache(model).P
-    args = (nq, nv, system.actuated, controller.q_index, controller.kp, controller.kd)
-    tail = (vd, bool(controller.gravity_compensation), system.torque_limit,
-            system.coulomb, float(system.friction_velocity), int(mode), int(n), float(dt),
-            int(every), int(log_every), float(divergence_bound) ** 2)
+    args = (nq, nv, system.actuated, qidx, kp, kd)
+    tail = (gcomp, system.torque_limit, system.coulomb, float(system.friction_velocity),
+            int(mode))
+    loop = (int(n), float(dt), int(every), int(log_every), float(divergence_bound) ** 2)
+    general = _general(system, controller)
+    one, many = _kernels(general)
+    if general:
+        from robodyn.sim._compiled_contacts import contact_tables
+
+        PL, CP = contact_tables(system)
+        tail = (*tail, PL, CP, system._sq, system._sv, system._fq, system._fv, float(t0))
     wall0 = time.perf_counter()
     if B < PARALLEL_MIN:  # serial: small batches do not pay for the parallel kernel
         Pb = P.copy()
         for b in range(B):
-            ST[b] = _rollout(Pb, X0[b], *args, QD[b], *tail, XL[b], UL[b], EL[b])
+            uf = (UF[b],) if general else ()
+            ST[b] = one(Pb, X0[b], *args, QD[b], vd, *uf, *tail, *loop, XL[b], UL[b],
+                        EL[b])
     else:
-        _rollouts(P, X0, *args, QD, *tail, XL, UL, EL, ST)
+        uf = (UF,) if general else ()
+        many(P, X0, *args, QD, vd, *uf, *tail, *loop, XL, UL, EL, ST)
     wall = time.perf_counter() - wall0
     T = t0 + dt * np.minimum(np.arange(n_log) * log_every, n)
     bad = np.flatnonzero(ST[:, 0] != 0)
@@ -250,6 +302,7 @@ def run(system, x0: np.ndarray, t0: float, n: int, dt: float, controller, log_ev
     X = XL.transpose(1, 0, 2) if batched else XL[0]
     U = UL.transpose(1, 0, 2) if batched else UL[0]
     E = EL.transpose(1, 0, 2) if batched else EL[0]
-    calls = math.ceil(n / every)
-    info = {"engine": "compiled", "wall_time": wall, "controller_calls": calls}
-    return T, X, U, {"q_error": E}, info
+    info = {"engine": "compiled", "wall_time": wall,
+            "controller_calls": 0 if controller is None else math.ceil(n / every),
+            "controller": None if controller is None else "JointPD"}
+    return T, X, U, ({} if controller is None else {"q_error": E}), info

@@ -178,10 +178,11 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
       max |x| exceeds it (and on any NaN/∞), naming the time and the state.
       The error carries ``t``, ``x``, ``x_prev`` and the log so far (``trajectory``);
     - ``engine``: "auto" runs the compiled loop (:mod:`robodyn.sim._compiled`: a
-      fixed-base RobotSystem under a JointPD with RK4, no contacts or sensor)
-      when the run is eligible and either long (≥ 100,000 steps in all) or the
-      loop is compiled already (compiling it takes ~30 s once; numba caches it
-      on disk); else the Python loop. "python" or "compiled" force one
+      RobotSystem, fixed or floating base, with or without soft contacts, under
+      a JointPD or a constant u, with RK4; no hard contacts, external wrenches
+      or sensor) when the run is eligible and either long (≥ 100,000 steps in
+      all) or its kernel is compiled already (compiling takes ~30 s once per
+      kernel; numba caches it on disk); else the Python loop. "python" or "compiled" force one
       (``compiled`` raises InputError when the run is not eligible).
 
     States of a ``batched`` system may carry a leading batch dimension
@@ -208,8 +209,10 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
         from robodyn.sim import _compiled
 
         if _compiled.eligible(system, controller, integrator, sensor, x) and (
-                engine == "compiled" or _compiled.worth_it(n * max(1, x.size // nx))):
-            res = _compiled.run(system, x, t0, n, dt, controller, log_every, divergence_bound)
+                engine == "compiled"
+                or _compiled.worth_it(n * max(1, x.size // nx), system, controller)):
+            res = _compiled.run(system, x, t0, n, dt, controller, log_every, divergence_bound,
+                                u)
             if res is not None:
                 T, X, U, sig, extra = res
                 wall = extra["wall_time"]
@@ -217,12 +220,13 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
                         "integrator": "rk4", "integrator_stats": {}, "log_every": log_every,
                         "steps_per_second": n / wall if wall > 0 else math.inf,
                         "real_time_factor": (t_final - t0) / wall if wall > 0 else math.inf,
-                        "system": type(system).__name__, "controller": "JointPD", **extra}
+                        "system": type(system).__name__, **extra}
                 return Trajectory(T, X, U, sig, info)
         if engine == "compiled":
-            raise InputError("engine='compiled' needs a fixed-base RobotSystem without contacts "
-                             "or external wrenches, a JointPD whose period is a multiple of dt, "
-                             "RK4 and no sensor" + ("" if _compiled.available else
+            raise InputError("engine='compiled' needs a RobotSystem without hard contacts "
+                             "or external wrenches, a JointPD whose period is a multiple of dt "
+                             "(or no controller and a constant u), RK4 and no sensor"
+                             + ("" if _compiled.available else
                                                     " (and the dynamics core's aba1 kernel)"))
     integ = get_integrator(integrator, system, **(integrator_options or {}))
     integ.stats = {}
