@@ -1,6 +1,6 @@
-"""The structure-of-arrays block kernels (dynamics/_blocks.py, _crba_block.py), the serial
-batch path of rnea, coriolis_centrifugal, nonlinear_effects, gravity_forces and
-mass_matrix.
+"""The structure-of-arrays block kernels (dynamics/_blocks.py, _crba_block.py,
+_aba_block.py), the serial batch path of rnea, coriolis_centrifugal, nonlinear_effects,
+gravity_forces, mass_matrix, aba and inverse_mass_matrix.
 
 A batch must equal the loop of single calls bit for bit (every lane does the single call's
 arithmetic), at block boundaries (0, 1, 63, 64, 133 states with 64 lanes a block), for
@@ -15,8 +15,8 @@ import pytest
 from _dynamics_helpers import assert_rel, pin_twin, random_states
 
 import robodyn as rd
-from robodyn.dynamics import _blocks, _crba_block, _entry, _rnea
-from robodyn.errors import NonFiniteError, NotOnManifoldError
+from robodyn.dynamics import _aba_block, _blocks, _crba_block, _entry, _rnea
+from robodyn.errors import InputError, NonFiniteError, NotOnManifoldError
 
 SIZES = (0, 1, 63, 64, 133)
 
@@ -66,7 +66,13 @@ def _calls(model, q, u, ud):
         "b+g": (lambda *s: rd.nonlinear_effects(model, *s), (q, u)),
         "g": (lambda *s: rd.gravity_forces(model, *s), (q,)),
         "M": (lambda *s: rd.mass_matrix(model, *s), (q,)),
+        "aba": (lambda *s: rd.aba(model, *s), (q, u, ud)),
+        "aba_nodamp": (lambda *s: rd.aba(model, *s, damping=False), (q, u, ud)),
+        "Minv": (lambda *s: rd.inverse_mass_matrix(model, *s), (q,)),
     }
+
+
+_SQUARE = ("M", "Minv")
 
 
 def test_kinds_model_uses_every_kernel_branch():
@@ -82,7 +88,7 @@ def test_batch_equals_loop_bit_for_bit(model, n):
     q, u, ud, _ = random_states(model, n, seed=n)
     for name, (f, args) in _calls(model, q, u, ud).items():
         batch = f(*args)
-        shape = (model.nv, model.nv) if name == "M" else (model.nv,)
+        shape = (model.nv, model.nv) if name in _SQUARE else (model.nv,)
         assert batch.shape == (n, *shape), name
         loop = np.array([f(*(x[k] for x in args)) for k in range(n)]).reshape(n, *shape)
         np.testing.assert_array_equal(batch, loop, err_msg=name)
@@ -112,6 +118,18 @@ def test_block_equals_per_state_kernel(model):
     assert _crba_block.crba_block(P, Q, model.nq, m1, n) == 0
     assert crb._crba_many(P, Q, model.nq, m2, n, 1) == 0
     np.testing.assert_array_equal(m1, m2)
+    assert _crba_block.minv_block(P, Q, model.nq, m1, n) == 0
+    assert crb._minv_many(P, Q, model.nq, m2, n, 1) == 0
+    np.testing.assert_array_equal(m1, m2)
+    from robodyn.dynamics import articulated_body as ab
+
+    T = (ud * 3.0).ravel()
+    for mode in (USE_V | USE_A | USE_GRAVITY | USE_DAMPING, USE_V | USE_A):
+        t1, t2 = np.empty(n * model.nv), np.empty(n * model.nv)
+        assert _aba_block.aba_block(P, Q, model.nq, V, model.nv, T, model.nv, E, 0, t1, mode,
+                                    n) == 0
+        assert ab._aba_many(P, Q, model.nq, V, model.nv, T, model.nv, E, 0, t2, mode, n, 1) == 0
+        np.testing.assert_array_equal(t1, t2)
 
 
 def test_free_joint_below_a_joint_takes_the_per_state_kernel():
@@ -127,6 +145,16 @@ def test_free_joint_below_a_joint_takes_the_per_state_kernel():
                                   70) == _crba_block.PER_STATE
     M = rd.mass_matrix(model, q)
     np.testing.assert_array_equal(M, [rd.mass_matrix(model, x) for x in q])
+    assert _crba_block.minv_block(P, q.ravel(), model.nq, np.empty(70 * model.nv ** 2),
+                                  70) == _crba_block.PER_STATE
+    np.testing.assert_array_equal(rd.inverse_mass_matrix(model, q),
+                                  [rd.inverse_mass_matrix(model, x) for x in q])
+    u = np.ones((70, model.nv))
+    assert _aba_block.aba_block(P, q.ravel(), model.nq, u.ravel(), model.nv, u.ravel(),
+                                model.nv, np.zeros(0), 0, np.empty(70 * model.nv), 7,
+                                70) == _aba_block.PER_STATE
+    np.testing.assert_array_equal(rd.aba(model, q, u, u),
+                                  [rd.aba(model, x, y, y) for x, y in zip(q, u)])
     # M from the RNEA (an independent route): column k = τ(q, 0, e_k) − g(q)
     g = rd.gravity_forces(model, q)
     for k in range(model.nv):
@@ -158,7 +186,12 @@ def test_batch_against_pinocchio(name):
     assert_rel(rd.gravity_forces(twin.model, q), g, what="g")
     assert_rel(rd.nonlinear_effects(twin.model, q, u), nle, what="b + g")
     assert_rel(rd.coriolis_centrifugal(twin.model, q, u), nle - g, what="b")
-    assert_rel(rd.mass_matrix(twin.model, q), np.array([twin.M(x) for x in q]), what="M")
+    M = np.array([twin.M(x) for x in q])
+    assert_rel(rd.mass_matrix(twin.model, q), M, what="M")
+    assert_rel(rd.inverse_mass_matrix(twin.model, q), np.linalg.inv(M), what="M⁻¹")
+    tau = ud * 5.0
+    assert_rel(rd.aba(twin.model, q, u, tau, damping=False),
+               np.array([twin.aba(*s) for s in zip(q, u, tau)]), what="aba")
 
 
 def test_large_and_signed_zero_angles_use_the_single_calls_sin_cos():
@@ -196,6 +229,8 @@ def test_errors_name_the_first_failing_state():
         ba[k, 0] = np.nan
         with pytest.raises(NonFiniteError, match=r"^a contains"):
             rd.rnea(model, q, u, ba)
+        with pytest.raises(NonFiniteError, match=r"^tau contains"):
+            rd.aba(model, q, u, ba)
     # a zero quaternion in state 70 and NaN in state 100: the loop would stop at 70
     both = q.copy()
     both[70, 3:7] = 0.0
@@ -204,6 +239,10 @@ def test_errors_name_the_first_failing_state():
         rd.rnea(model, both, u, ud)
     with pytest.raises(NotOnManifoldError):
         rd.gravity_forces(model, both)
+    with pytest.raises(NotOnManifoldError):
+        rd.aba(model, both, u, ud)
+    with pytest.raises(NotOnManifoldError):
+        rd.inverse_mass_matrix(model, both)
     both[60, 0] = np.nan  # now a NaN comes first, in the block before
     with pytest.raises(NonFiniteError, match=r"^q contains"):
         rd.rnea(model, both, u, ud)
@@ -219,3 +258,36 @@ def test_errors_name_the_first_failing_state():
     ok[8, 3:7] *= 1e-5
     np.testing.assert_array_equal(rd.gravity_forces(model, ok)[8],
                                   rd.gravity_forces(model, ok[8]))
+
+
+def test_singular_inertia_raises_as_the_single_call():
+    """A massless tip link without armature: D_i = 0 in the ABA and M singular, in every
+    state; the batch raises what the single call raises (the block falls back to the
+    per-state kernel)."""
+    b = rd.ModelBuilder("limp")
+    b.add_body("l1", joint="revolute", axis="z",
+               inertia=rd.Inertia.from_diag(1.0, com=(0.5, 0.0, 0.0), diag=(0.1, 0.1, 0.1)))
+    b.add_body("l2", "l1", "revolute", axis="z", xyz=(1.0, 0.0, 0.0),
+               inertia=rd.Inertia.from_diag(0.0))
+    model = b.build()
+    q, u, ud, _ = random_states(model, 70, seed=8)
+    for f in (lambda: rd.aba(model, q[0], u[0], ud[0]), lambda: rd.aba(model, q, u, ud),
+              lambda: rd.inverse_mass_matrix(model, q[0]),
+              lambda: rd.inverse_mass_matrix(model, q)):
+        with pytest.raises(InputError, match="not positive definite"):
+            f()
+    # a NaN in the first state is reported, as the loop would
+    bad = q.copy()
+    bad[0, 0] = np.nan
+    with pytest.raises(NonFiniteError, match=r"^q contains"):
+        rd.aba(model, bad, u, ud)
+    with pytest.raises(NonFiniteError, match=r"^q contains"):
+        rd.inverse_mass_matrix(model, bad)
+
+
+def test_aba_with_external_wrenches_takes_the_per_state_kernel():
+    model = rd.models.anymal_c()
+    q, u, _, tau = random_states(model, 70, seed=6)
+    fe = np.random.default_rng(1).normal(size=(70, model.nbodies, 6))
+    np.testing.assert_array_equal(rd.aba(model, q, u, tau, fe),
+                                  [rd.aba(model, *s) for s in zip(q, u, tau, fe)])
