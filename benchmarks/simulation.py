@@ -13,11 +13,13 @@ robodyn models):
    (``mj_step(nstep=n)``); batched: robodyn's compiled rollouts (one per
    thread) against ``mujoco.rollout`` (its C thread pool).
 2. ANYmal C dropped on the ground under joint PD: robodyn with hard contacts
-   (KKT + impact map, RK4) and with soft contacts (spring-damper, RK4,
-   batched through the vectorized ABA); MuJoCo with sphere feet on a plane
-   (its soft-constraint contacts, Euler, PD actuators; natively and through
-   ``mujoco.rollout``). The contact physics differ; the figures compare the
-   cost of a simulated step.
+   (KKT + impact map, RK4; Python loop) and with soft contacts (spring-damper +
+   regularized Coulomb friction, RK4): the Python loop, the compiled loop
+   (``engine="compiled"``: feet kinematics, contact law and ABA in numba), and
+   batches (compiled rollouts, one per thread; the Python loop through the
+   vectorized ABA); MuJoCo with sphere feet on a plane (its soft-constraint
+   contacts, Euler, PD actuators; natively and through ``mujoco.rollout``).
+   The contact physics differ; the figures compare the cost of a simulated step.
 
 Ratios are robodyn steps/s divided by MuJoCo steps/s (> 1: robodyn faster).
 """
@@ -183,11 +185,19 @@ def anymal_case(seconds: float, batch: int, rows: list):
     pd_h, pd_s = JointPD(hard, kp=kp, kd=kd, q_des=qj), JointPD(soft, kp=kp, kd=kd, q_des=qj)
     simulate(hard, hard.state(q), 0.01, 1e-3, pd_h, progress=False)
     t_h = _best(lambda: simulate(hard, hard.state(q), seconds, 1e-3, pd_h, progress=False), 1)
-    t_s = _best(lambda: simulate(soft, soft.state(q), seconds, 1e-3, pd_s, progress=False), 1)
+    t_s = _best(lambda: simulate(soft, soft.state(q), seconds, 1e-3, pd_s, engine="python",
+                                 progress=False), 1)
+    simulate(soft, soft.state(q), 0.01, 1e-3, pd_s, engine="compiled", progress=False)
+    t_sc = _best(lambda: simulate(soft, soft.state(q), seconds, 1e-3, pd_s, engine="compiled",
+                                  progress=False))
     rng = np.random.default_rng(1)
     Q = np.tile(q, (batch, 1))
     Q[:, 7:] += 0.05 * rng.normal(size=(batch, 12))
-    t_sb = _best(lambda: simulate(soft, soft.state(Q), seconds, 1e-3, pd_s, progress=False), 1)
+    t_sb = _best(lambda: simulate(soft, soft.state(Q), seconds, 1e-3, pd_s, engine="python",
+                                  progress=False), 1)
+    simulate(soft, soft.state(Q), 0.01, 1e-3, pd_s, engine="compiled", progress=False)
+    t_sbc = _best(lambda: simulate(soft, soft.state(Q), seconds, 1e-3, pd_s, engine="compiled",
+                                   progress=False), 2)
 
     ma = mjspec_from_model(model, kp, kd, feet=FEET, floor=True, integrator="EULER")
     da = mujoco.MjData(ma)
@@ -208,10 +218,14 @@ def anymal_case(seconds: float, batch: int, rows: list):
     rows += [
         ("ANYmal C drop, joint PD", "robodyn hard contacts (KKT, RK4) vs MuJoCo (Euler)",
          n / t_h, n / t_mn),
-        ("ANYmal C drop, joint PD", "robodyn soft contacts (RK4) vs MuJoCo (Euler)",
-         n / t_s, n / t_mn),
-        ("ANYmal C drop, joint PD", f"batch of {batch}: robodyn soft, vectorized vs "
-         "mujoco.rollout", batch * n / t_sb, batch * n / t_mb),
+        ("ANYmal C drop, joint PD", "robodyn soft contacts (RK4), Python loop vs MuJoCo "
+         "(Euler)", n / t_s, n / t_mn),
+        ("ANYmal C drop, joint PD", "robodyn soft contacts (RK4), compiled loop vs MuJoCo "
+         "(Euler)", n / t_sc, n / t_mn),
+        ("ANYmal C drop, joint PD", f"batch of {batch}: robodyn soft, Python loop vectorized "
+         "vs mujoco.rollout", batch * n / t_sb, batch * n / t_mb),
+        ("ANYmal C drop, joint PD", f"batch of {batch}: robodyn soft, compiled vs "
+         "mujoco.rollout", batch * n / t_sbc, batch * n / t_mb),
     ]
 
 

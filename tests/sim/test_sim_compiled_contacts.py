@@ -91,7 +91,10 @@ def test_arm_pushing_a_wall_equals_python():
     assert np.abs(cc.u - py.u).max() <= 1e-7
 
 
-def test_batch_equals_each_rollout(anymal):
+@pytest.mark.parametrize("parallel", [False, True])
+def test_batch_equals_each_rollout(anymal, parallel, monkeypatch):
+    if parallel:  # the parallel kernel (one rollout per thread), from 2 rollouts on
+        monkeypatch.setattr(_compiled, "PARALLEL_MIN", 2)
     model, q = anymal
     sys = _soft(model)
     pd = JointPD(sys, kp=300.0, kd=8.0)  # q_des: each rollout's own start
@@ -101,6 +104,7 @@ def test_batch_equals_each_rollout(anymal):
     X0 = sys.state(Q)
     tb = simulate(sys, X0, 0.15, 1e-3, pd, engine="compiled", progress=False)
     assert tb.x.shape == (151, 3, sys.nx)
+    monkeypatch.setattr(_compiled, "PARALLEL_MIN", 8)
     for b in range(3):
         t1 = simulate(sys, X0[b], 0.15, 1e-3, pd, engine="compiled", progress=False)
         assert np.array_equal(tb.x[:, b], t1.x) and np.array_equal(tb.u[:, b], t1.u)

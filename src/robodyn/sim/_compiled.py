@@ -236,11 +236,12 @@ def run(system, x0: np.ndarray, t0: float, n: int, dt: float, controller, log_ev
     batched = x0.ndim == 2
     X0 = np.ascontiguousarray(x0.reshape(-1, nq + nv))
     B = X0.shape[0]
+    # inputs as writable copies: a read-only array would compile another signature
     if controller is None:
         uc = np.zeros(nu) if u is None else np.asarray(u, dtype=float)
         if uc.shape not in ((nu,), (B, nu)) or (uc.ndim == 2 and not batched):
             return None
-        UF = np.ascontiguousarray(np.broadcast_to(uc, (B, nu)), dtype=float)
+        UF = np.array(np.broadcast_to(uc, (B, nu)), dtype=float)
         QD, vd = np.zeros((B, nu)), np.zeros(nu)
         qidx = np.zeros(nu, dtype=np.int64)
         kp = kd = np.zeros(nu)
@@ -249,8 +250,8 @@ def run(system, x0: np.ndarray, t0: float, n: int, dt: float, controller, log_ev
         controller.reset()
         qd = controller.q_des
         QD = X0[:, controller.q_index].copy() if qd is None else \
-            np.ascontiguousarray(np.broadcast_to(qd, (B, nu)), dtype=float)
-        vd = np.ascontiguousarray(np.broadcast_to(controller.v_des, (nu,)), dtype=float)
+            np.array(np.broadcast_to(qd, (B, nu)), dtype=float)
+        vd = np.array(np.broadcast_to(controller.v_des, (nu,)), dtype=float)
         UF = np.zeros((B, nu))
         qidx, kp, kd = controller.q_index, controller.kp, controller.kd
         gcomp = bool(controller.gravity_compensation)
