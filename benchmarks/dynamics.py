@@ -185,28 +185,44 @@ def bench(name: str, model, number: int, repeat: int, nbatch: int):
 
 
 NOTES = """\
-**Batches.** Serial batches of RNEA, b, b + g, g and CRBA run in structure-of-arrays
-block kernels (`robodyn/dynamics/_blocks.py`, `_crba_block.py`): 64 states at a time,
-body after body, each step a loop over the block's states with the joint kind fixed, so
-LLVM emits AVX2 code across states (every state of one model takes the same branches).
-Joint sin/cos come from the kinematics' branch-free `_sincos` in lanes (libm's past
-|q| = 1e5 and for NaN, as the single calls do), inputs are tested in lanes and only a
-failing block is checked state by state. Each lane does the single call's arithmetic (no
-fast-math, no FMA), so batch == loop bit for bit. What it took: a step's lane loop must
-be small (one loop over a whole RNEA forward step stayed scalar; split into X v, X a,
-joint terms and I a + v ×* I v it vectorizes), and everything a loop reads from the
-model is hoisted into scalars first. Measured against the per-state kernels in one
-process (CPU time, busy machine): RNEA 3.1–3.3×, b 3.0–3.5×, g 2.5×, CRBA 2.3× (Panda) and
-1.6× (ANYmal C). ABA and M⁻¹ batches still loop over states. ANYmal C's CRBA is bound by
-its output: 10,000 dense 18 × 18 matrices are 26 MB, and allocating and writing them
-alone costs ≈ 0.36 µs a state here (Pinocchio's loop reuses one `data.M`). Cold compile
-(CPU): RNEA block ≈ 50 s, g block ≈ 32 s, CRBA block ≈ 34 s (as numba-level calls
-instead of inlined helpers: 32 s and 6.5 s for RNEA and g, but 50 % and 17 % slower).
-Parallel batches (256+ states, only while the 1-minute load average leaves a core idle;
-`_entry.PARALLEL` forces either choice) still use the per-state kernels, so where a block
-kernel exists `"auto"` goes parallel only with 4 or more threads
-(`_entry.BLOCK_THREADS`). With other jobs on both cores every parallel region (numba's
-OpenMP layer, spinning wait policy) took ≈ 16 ms whatever its size.
+**Batches.** Serial batches of RNEA, b, b + g, g, CRBA, ABA and M⁻¹ run in
+structure-of-arrays block kernels (`robodyn/dynamics/_blocks.py`, `_crba_block.py`,
+`_aba_block.py`): 64 states at a time, body after body, each step a loop over the block's
+states with the joint kind fixed, so LLVM emits AVX2 code across states (every state of
+one model takes the same branches). Joint sin/cos come from the kinematics' branch-free
+`_sincos` in lanes (libm's past |q| = 1e5 and for NaN, as the single calls do), inputs are
+tested in lanes and only a failing block is redone state by state. Each lane does the
+single call's arithmetic (no fast-math, no FMA), so batch == loop bit for bit, M⁻¹
+included. ABA keeps per body and lane C, p, v (then a), c, the articulated inertia (21
+floats), p^A, U, D⁻¹ and u; the floating base's 6 × 6 U, D and Cholesky inverse have rows
+of their own, and a block in which some D is not positive is redone by the per-state
+kernel (which names the first failing state). M⁻¹ is the CRBA block followed by the
+Lᵀ L factorization, L⁻¹ and L⁻¹ L⁻ᵀ in lanes, every loop walking ancestor chains (L and
+L⁻¹ have entries only at (dof, ancestor)); the single call walks the same chains now and
+gives the bits of the dense loops it replaced (the skipped terms are exact zeros).
+What it took: a step's lane loop must be small (one loop over a whole RNEA forward step
+stayed scalar; split into X v, X a, joint terms and I a + v ×* I v it vectorizes), and
+everything a loop reads from the model is hoisted into scalars first. A loop that writes
+rows at a run-time distance from those it reads (a parent's rows, or a second scratch
+array) stayed scalar: the composite-inertia update took 16 ns a body and state, 6 ns once
+its increments go to spare rows of the body itself and are then added into the parent's
+rows one row per loop; ABA does the same for I^A and p^A, and copies the parent's v and a
+into scratch rows first (its pass 2 went from 0.30 to 0.10 µs a Panda state). The 324
+rows of ANYmal C's M are padded to 65 lanes: 512 bytes apart, the transposed write aliased
+with the column reads modulo 4 KiB (2.7× slower in isolation, ≈ 8 % in the kernel).
+ANYmal C's CRBA: the block computes M in ≈ 0.44 µs a state; writing the 26 MB result out
+of the lanes costs another ≈ 0.37 µs (a sequential write of the same bytes 0.10–0.13 µs;
+tiled transposes and a staging buffer were not faster). Cold compile (CPU, one kernel at
+a time): RNEA block ≈ 50 s, g ≈ 32 s, CRBA COMPILE_CRBA, ABA ≈ 45 s, M⁻¹ COMPILE_MINV (ABA's
+floating-base columns as one loop over rows that hold S instead of six copies for
+constant columns: 51 → 45 s at the same speed; numba-level calls instead of inlined
+helpers were not re-measured for these kernels: for RNEA and g they compiled in 32 s and
+6.5 s but ran 50 % and 17 % slower). Parallel batches (256+ states, only while the
+1-minute load average leaves a core idle; `_entry.PARALLEL` forces either choice) still
+use the per-state kernels, so where a block kernel exists (all but f_ext and joint
+wrenches) `"auto"` goes parallel only with 4 or more threads (`_entry.BLOCK_THREADS`).
+With other jobs on both cores every parallel region (numba's OpenMP layer, spinning wait
+policy) took ≈ 16 ms whatever its size.
 
 What made the single calls fast:
 

@@ -146,9 +146,9 @@ def _idle_core() -> bool:
 
 
 BLOCK_THREADS = 4
-"""``"auto"`` runs a batch that has a serial block kernel (RNEA, b, g, CRBA) in parallel only
-with at least this many threads: the block kernels are 2.3–3.5× the per-state kernels that
-the parallel path runs, so on two threads serial is faster."""
+"""``"auto"`` runs a batch that has a serial block kernel (RNEA, b, g, CRBA, ABA, M⁻¹) in
+parallel only with at least this many threads: the block kernels are 1.6–3.5× the
+per-state kernels that the parallel path runs, so on two threads serial is faster."""
 
 
 def parallel(B: int, block: bool = False) -> bool:
