@@ -61,6 +61,12 @@ def _penetrated(system, X) -> bool:
 def test_anymal_drop_equals_python(anymal, kw):
     model, q = anymal
     sys = _soft(model, coulomb=0.1)
+    if kw:  # two contact sets: hind feet without friction on a slightly raised, tilted plane
+        front = SoftContact(FEET[::2], stiffness=2e4, damping=2 * np.sqrt(2e4 * 12.0),
+                            friction=0.8, radius=RADIUS, eps=0.05)
+        hind = SoftContact(FEET[1::2], Plane((0.05, 0.0, 1.0), 0.002), stiffness=3e4,
+                           damping=400.0, radius=RADIUS)
+        sys = RobotSystem(model, contacts=[front, hind], coulomb=0.1)
     pd = JointPD(sys, kp=300.0, kd=8.0, q_des=q[7:], **kw)
     x0 = sys.state(q)
     py = simulate(sys, x0, 0.2, 1e-3, pd, engine="python", log_every=3, progress=False)
