@@ -187,3 +187,17 @@ def test_auto_uses_compiled_once_compiled(anymal):
     assert _compiled.worth_it(10, sys, pd) and _compiled.worth_it(100_000, sys, pd)
     tr = simulate(sys, sys.state(q), 0.002, 1e-3, pd, progress=False)
     assert tr.info["engine"] == "compiled"
+
+
+def test_constant_input_batch_equals_python():
+    model = rd.models.irb120()
+    sys = RobotSystem(model, contacts=[SoftContact("ee", Plane.wall(0.44), friction=0.3,
+                                                   radius=0.01)])
+    X0 = sys.state(np.tile([0.1, 0.3, 0.2, 0.0, 0.6, 0.0], (2, 1)))
+    U = np.array([[5.0, 10, 1, 0, 0, 0], [0.0, 20, 2, 0.1, 0, 0]])
+    py = simulate(sys, X0, 0.2, 1e-3, u=U, engine="python", progress=False)
+    cc = simulate(sys, X0, 0.2, 1e-3, u=U, engine="compiled", progress=False)
+    assert cc.info["engine"] == "compiled" and cc.info["controller"] is None
+    assert np.abs(cc.x - py.x).max() <= 1e-9 and np.array_equal(cc.u, py.u)
+    with pytest.raises(InputError, match="u must broadcast"):
+        simulate(sys, X0[0], 0.01, 1e-3, u=np.ones(3), engine="compiled")

@@ -229,7 +229,7 @@ def run(system, x0: np.ndarray, t0: float, n: int, dt: float, controller, log_ev
         return None
     import time
 
-    from robodyn.errors import SimulationError
+    from robodyn.errors import InputError, SimulationError
 
     model = system.model
     nq, nv, nu = model.nq, model.nv, system.nu
@@ -239,9 +239,12 @@ def run(system, x0: np.ndarray, t0: float, n: int, dt: float, controller, log_ev
     # inputs as writable copies: a read-only array would compile another signature
     if controller is None:
         uc = np.zeros(nu) if u is None else np.asarray(u, dtype=float)
-        if uc.shape not in ((nu,), (B, nu)) or (uc.ndim == 2 and not batched):
-            return None
-        UF = np.array(np.broadcast_to(uc, (B, nu)), dtype=float)
+        try:
+            UF = np.array(np.broadcast_to(uc, (B, nu) if batched else (nu,)),
+                          dtype=float).reshape(B, nu)
+        except ValueError:
+            raise InputError(f"u must broadcast to ({'B, ' if batched else ''}{nu},), got "
+                             f"shape {uc.shape}") from None
         QD, vd = np.zeros((B, nu)), np.zeros(nu)
         qidx = np.zeros(nu, dtype=np.int64)
         kp = kd = np.zeros(nu)

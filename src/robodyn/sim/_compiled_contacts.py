@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+import robodyn.sim._compiled  # noqa: F401  (first: it drops this module's stale numba cache)
 from robodyn.dynamics._aba import aba1 as _aba1
 from robodyn.dynamics._rnea import gravity1 as _gravity1
 from robodyn.kinematics._core import (
