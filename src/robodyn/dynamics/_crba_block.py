@@ -147,7 +147,7 @@ def _offdiag_free(P, oj, nv, iv, jv, cb, W, bj, Fs, Ms):
             Ms[r2, b] = Fs[k, b]
 
 
-@njit(**IOPTS)
+@njit(**OPTS)
 def _free_diag(P, o, nv, iv, cb, W, b0, Ms, GS, GX):
     """The 6 × 6 block of a free joint (no ancestor with dofs): M = Sᵀ I^c S. The columns
     of S go to GS, the entries to GX (column k at 6 k), then row by row into Ms."""
