@@ -213,11 +213,14 @@ with the column reads modulo 4 KiB (2.7× slower in isolation, ≈ 8 % in the ke
 ANYmal C's CRBA: the block computes M in ≈ 0.44 µs a state; writing the 26 MB result out
 of the lanes costs another ≈ 0.37 µs (a sequential write of the same bytes 0.10–0.13 µs;
 tiled transposes and a staging buffer were not faster). Cold compile (CPU, one kernel at
-a time): RNEA block ≈ 50 s, g ≈ 32 s, CRBA COMPILE_CRBA, ABA ≈ 45 s, M⁻¹ COMPILE_MINV (ABA's
-floating-base columns as one loop over rows that hold S instead of six copies for
-constant columns: 51 → 45 s at the same speed; numba-level calls instead of inlined
-helpers were not re-measured for these kernels: for RNEA and g they compiled in 32 s and
-6.5 s but ran 50 % and 17 % slower). Parallel batches (256+ states, only while the
+a time): RNEA block ≈ 50 s, g ≈ 32 s, CRBA ≈ 45 s (was 25 s before this round's changes),
+ABA ≈ 45 s, M⁻¹ ≈ 47 s. Measured trade-offs: ABA's floating-base columns as one loop over
+rows that hold S instead of six inlined copies for constant columns, 51 → 45 s at the same
+speed; the CRBA's floating-base 6 × 6 block as a numba-level call (shared by the CRBA and
+M⁻¹ kernels) instead of inlined, 48 → 44.5 s, ANYmal C's CRBA batch within the noise
+(0.81–0.85 µs); making the row-loop counts run-time values (no unrolling) saved nothing.
+For RNEA and g, numba-level calls throughout compiled in 32 s and 6.5 s but ran 50 % and
+17 % slower. Parallel batches (256+ states, only while the
 1-minute load average leaves a core idle; `_entry.PARALLEL` forces either choice) still
 use the per-state kernels, so where a block kernel exists (all but f_ext and joint
 wrenches) `"auto"` goes parallel only with 4 or more threads (`_entry.BLOCK_THREADS`).
