@@ -181,7 +181,7 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
       RobotSystem, fixed or floating base, with or without soft contacts, under
       a JointPD or a constant u, with RK4; no hard contacts, external wrenches
       or sensor) when the run is eligible and either long (≥ 100,000 steps in
-      all) or its kernel is compiled already (compiling takes ~30 s once per
+      all) or its kernel is compiled already (compiling takes 10–30 s once per
       kernel; numba caches it on disk); else the Python loop. "python" or "compiled" force one
       (``compiled`` raises InputError when the run is not eligible).
 
