@@ -131,6 +131,10 @@ def test_bad_arguments():
         simulate(osc, [1.0, 0.0], 1.0, 0.1, TickController(rate=-1.0))
     with pytest.raises(InputError, match="wrong shape"):
         simulate(osc, [1.0, 0.0], 1.0, 0.1, lambda t, x: np.zeros(3))
+    with pytest.raises(InputError, match=r"u must broadcast to \(1,\).*got shape \(3,\)"):
+        simulate(Integrator1D(), [0.0], 1.0, 0.1, u=np.zeros(3))
+    tr = simulate(Integrator1D(), [0.0], 1.0, 0.1, u=2.0)  # a scalar u broadcasts: x(1) = 2
+    assert tr.x[-1, 0] == pytest.approx(2.0, abs=1e-12)
 
 
 def test_progress_bar_and_real_time_factor(capsys):

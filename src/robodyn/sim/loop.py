@@ -31,7 +31,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from robodyn.errors import InputError, RobodynError, SimulationError
+from robodyn.errors import InputError, RobodynError, ShapeError, SimulationError
 from robodyn.sim.integrators import Integrator, get_integrator
 from robodyn.sim.system import System, is_manifold, tangent_size
 from robodyn.sim.trajectory import Trajectory
@@ -242,9 +242,15 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
             controller.reset()
         period = _controller_period(controller)
         uk = np.zeros((*bshape, nu))
+    elif u is None:
+        uk = np.zeros((*bshape, nu))
     else:
-        uk = np.zeros((*bshape, nu)) if u is None else np.array(
-            np.broadcast_to(np.asarray(u, dtype=float), (*bshape, nu)))
+        ua = np.asarray(u, dtype=float)
+        try:
+            uk = np.array(np.broadcast_to(ua, (*bshape, nu)))
+        except ValueError:
+            raise ShapeError(f"u must broadcast to {(*bshape, nu)} (batch shape and nu = {nu}), "
+                             f"got shape {ua.shape}") from None
     if sensor is not None:
         sensor.reset(system, dt)
     record = sensor is not None and sensor.delay > 0
