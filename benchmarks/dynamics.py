@@ -198,8 +198,9 @@ floats), p^A, U, D⁻¹ and u; the floating base's 6 × 6 U, D and Cholesky inve
 of their own, and a block in which some D is not positive is redone by the per-state
 kernel (which names the first failing state). M⁻¹ is the CRBA block followed by the
 Lᵀ L factorization, L⁻¹ and L⁻¹ L⁻ᵀ in lanes, every loop walking ancestor chains (L and
-L⁻¹ have entries only at (dof, ancestor)); the single call walks the same chains now and
-gives the bits of the dense loops it replaced (the skipped terms are exact zeros).
+L⁻¹ have entries only at (dof, ancestor)). The skipped terms are exact zeros, so this gives
+the bits of the single call's dense loops (which stay: walking the chains made the single
+call 25 % slower on ANYmal C, 4.2 against 3.3 µs).
 What it took: a step's lane loop must be small (one loop over a whole RNEA forward step
 stayed scalar; split into X v, X a, joint terms and I a + v ×* I v it vectorizes), and
 everything a loop reads from the model is hoisted into scalars first. A loop that writes

@@ -8,8 +8,7 @@ CRBA (RBDA ch. 6), body coordinates, (linear, angular) order:
 
 Composite inertias stay rigid-body inertias, kept as (m, h = m c, Θ_O) (10 floats).
 M⁻¹ from the branch-sparse factorization M = Lᵀ L (RBDA §6.5, no fill-in on a
-tree): M⁻¹ = L⁻¹ L⁻ᵀ, L⁻¹ as sparse as L. Matrices are flat row-major (nv × nv) in the
-output arrays.
+tree): M⁻¹ = L⁻¹ L⁻ᵀ. Matrices are flat row-major (nv × nv) in the output arrays.
 """
 
 from __future__ import annotations
@@ -263,7 +262,8 @@ def dof_parents(P, lam):
 
 @njit(**IOPTS)
 def meet(lam, r, c):
-    """The deepest common ancestor-or-self of dofs r and c (−1: none; ancestors come first)."""
+    """The deepest common ancestor-or-self of dofs r and c (−1: none; ancestors come first).
+    Used by the block kernels' sparse L⁻¹ L⁻ᵀ (``_crba_block._ltl_lanes``)."""
     while r != c and r >= 0 and c >= 0:
         if r > c:
             r = lam[r]
@@ -275,13 +275,7 @@ def meet(lam, r, c):
 @njit(**IOPTS)
 def ltl_inverse(Hm, n, lam, Li, out, oo):
     """out[oo : oo + n²] ← Hm⁻¹ (both n × n row-major) from Hm = Lᵀ L (L in Hm's lower
-    triangle, in place; Li: n² scratch; lam: the dof tree, 2 n long, lam[n:] scratch).
-    Returns False when Hm is not positive definite.
-
-    L and L⁻¹ have entries only at (k, ancestor-or-self of k), so every loop walks
-    ancestor chains: (Li Liᵀ)[r, c] sums over the common ancestors of r and c, in
-    ascending order. Skipped terms are exact zeros, so this gives the bits of the dense
-    loops (Σ_k over all k ≤ c)."""
+    triangle, in place; Li: n² scratch). Returns False when Hm is not positive definite."""
     for k in range(n - 1, -1, -1):
         d = Hm[k * n + k]
         if not d > 0.0:
@@ -300,38 +294,26 @@ def ltl_inverse(Hm, n, lam, Li, out, oo):
                 Hm[i * n + j] -= lki * Hm[k * n + j]
                 j = lam[j]
             i = lam[i]
-    # Li = L⁻¹: Li[k] = (e_k − Σ_j L[k, j] Li[j]) / L[k, k], j the ancestors of k
+    # Li = L⁻¹ (lower triangular, same ancestor pattern):
+    # Li[k] = (e_k − Σ_j L[k, j] Li[j]) / L[k, k]
+    for k in range(n * n):
+        Li[k] = 0.0
     for k in range(n):
-        c = k
-        while c >= 0:
-            Li[k * n + c] = 0.0
-            c = lam[c]
         j = lam[k]
         while j >= 0:
             lkj = Hm[k * n + j]
-            c = j
-            while c >= 0:
+            for c in range(j + 1):
                 Li[k * n + c] -= lkj * Li[j * n + c]
-                c = lam[c]
             j = lam[j]
         Li[k * n + k] += 1.0
         d = 1.0 / Hm[k * n + k]
-        c = k
-        while c >= 0:
+        for c in range(k + 1):
             Li[k * n + c] *= d
-            c = lam[c]
     # Hm = Lᵀ L, so Hm⁻¹ = L⁻¹ L⁻ᵀ = Li Liᵀ
     for r in range(n):
         for c in range(r + 1):
-            m = meet(lam, r, c)
-            t = 0
-            while m >= 0:  # the chain, then summed from the root down
-                lam[n + t] = m
-                t += 1
-                m = lam[m]
             s = 0.0
-            for u in range(t - 1, -1, -1):
-                k = lam[n + u]
+            for k in range(c + 1):
                 s += Li[r * n + k] * Li[c * n + k]
             out[oo + r * n + c] = s
             out[oo + c * n + r] = s
@@ -355,7 +337,7 @@ def _minv_range(P, w, Q, sq, MI, lo, hi):
     hb = WB * nb + WSH
     Hm = w[hb : hb + nv * nv]
     Li = w[hb + nv * nv : hb + 2 * nv * nv]
-    lam = np.empty(2 * nv, dtype=np.int64)
+    lam = np.empty(nv, dtype=np.int64)
     dof_parents(P, lam)
     for k in range(lo, hi):
         st = check_q(P, Q, k * sq)

@@ -337,7 +337,12 @@ def crba_block(P, Q, sq, M, B):
 def _ltl_lanes(Ms, n, lam, Li, cb, SC):
     """_crba.ltl_inverse in lanes: Ms (M, n² rows × lanes) ← M⁻¹, Li: n² rows of scratch,
     lam: the dof tree (2 n long); SC[0] += 1 in a lane where M is not positive definite.
-    The same operations in the same order as the single call, each a loop over the lanes."""
+
+    The single call's factorization, each operation a loop over the lanes; L⁻¹ and
+    L⁻¹ L⁻ᵀ walk ancestor chains (L⁻¹ has entries only at (k, ancestor-or-self of k), and
+    (L⁻¹ L⁻ᵀ)[r, c] sums over the common ancestors of r and c, root first). The terms the
+    single call's dense loops add on top are exact zeros (±0 times a finite number), so
+    the result has the same bits."""
     for b in range(cb):
         SC[0, b] = 0.0
     for k in range(n - 1, -1, -1):
