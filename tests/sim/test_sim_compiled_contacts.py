@@ -141,7 +141,9 @@ def test_divergence_and_nan_raise_like_python(anymal):
 
 def test_not_eligible_goes_to_python(anymal):
     model, q = anymal
-    hard = RobotSystem(model, hard_contacts=HardContacts(FEET, radius=RADIUS))
+    # hard contacts alone run compiled now (test_sim_compiled_hard.py); with soft ones: Python
+    hard = RobotSystem(model, hard_contacts=HardContacts(FEET, radius=RADIUS),
+                       contacts=[SoftContact(FEET)])
     pd = JointPD(hard, kp=300.0, kd=8.0)
     assert not _compiled.eligible(hard, pd, "rk4", None, hard.state(q))
     tr = simulate(hard, hard.state(q), 0.002, 1e-3, pd, progress=False)

@@ -2,23 +2,27 @@
 
 :func:`~robodyn.sim.loop.simulate` hands a run here when it is eligible
 (:func:`eligible`): a :class:`~robodyn.sim.robot.RobotSystem` (fixed or
-floating base, with or without :class:`~robodyn.sim.contacts.SoftContact`
-sets; no hard contacts, external wrenches or sensor) under a
+floating base, with :class:`~robodyn.sim.contacts.SoftContact` sets or with
+:class:`~robodyn.sim.contacts.HardContacts`, not both; no external wrenches or
+sensor) under a
 :class:`~robodyn.sim.controllers.JointPD` whose period is a multiple of dt (or
 no controller: a constant input), with RK4. The whole loop — PD (with gravity
 compensation), torque limits, Coulomb friction, the soft-contact forces, four
 ABA calls per step, the divergence check and the log — runs compiled, one
 rollout per thread for batches. Its results equal the Python loop's to rounding.
 
-Two kernels: a fixed-base robot without contacts runs :func:`_rollout` here;
+Three kernels: a fixed-base robot without contacts runs :func:`_rollout` here;
 a floating base or soft contacts run the general kernel of
 :mod:`robodyn.sim._compiled_contacts` (x ⊕ δ on the manifold, the contact
-points' frame plans through the kinematics core).
+points' frame plans through the kinematics core); hard contacts run
+:mod:`robodyn.sim._compiled_hard` (the KKT forward dynamics, the impact map and
+the release rule of ``RobotSystem.discrete_update`` after each step; the events
+go back into the HardContacts object).
 
-It calls the dynamics kernels ``aba1(P, q, v, tau, qdd, mode)`` and
-``gravity1(P, q, tau)`` on the model's packed plan P directly; when they are
-not available (another version of the dynamics core), ``available`` is False
-and the Python loop runs instead.
+It calls the dynamics kernels ``aba1(P, q, v, tau, qdd, mode)``,
+``gravity1(P, q, tau)`` (and ``minv1(P, q, MI)`` for hard contacts) on the
+model's packed plan P directly; when they are not available (another version of
+the dynamics core), ``available`` is False and the Python loop runs instead.
 """
 
 from __future__ import annotations
@@ -35,8 +39,9 @@ def _invalidate_stale_cache() -> None:
     """Drop the compiled loops' numba caches when the kernels they embed have changed.
 
     Numba keys a cached function by its own source file only; the compiled loops
-    embed the ABA and gravity kernels, the kinematics plan walk (kinematics/_core.py)
-    and x ⊕ δ (sim/robot.py), so those files' stamps are checked too.
+    embed the ABA, M⁻¹ and gravity kernels (dynamics/_*.py), the kinematics plan walk and
+    frame bias (kinematics/_core.py) and x ⊕ δ (sim/robot.py), so those files' stamps are
+    checked too.
     """
     import os
     from pathlib import Path
@@ -53,7 +58,8 @@ def _invalidate_stale_cache() -> None:
         if mark.is_file() and mark.read_text() == stamp:
             return
         if cache.is_dir():
-            for pat in ("_compiled.*.nb[ic]", "_compiled_contacts.*.nb[ic]"):
+            for pat in ("_compiled.*.nb[ic]", "_compiled_contacts.*.nb[ic]",
+                        "_compiled_hard.*.nb[ic]"):
                 for f in cache.glob(pat):
                     f.unlink()
         cache.mkdir(exist_ok=True)
@@ -87,8 +93,13 @@ def _general(system, controller) -> bool:
     return bool(system.contacts) or len(system._fq) > 0 or controller is None
 
 
-def _kernels(general: bool):
-    """(_rollout, _rollouts) of the fixed-base or the general kernel."""
+def _kernels(general):
+    """(_rollout, _rollouts) of the fixed-base, the general or ("hard") the hard-contact
+    kernel."""
+    if general == "hard":
+        from robodyn.sim import _compiled_hard as ch
+
+        return ch._rollout, ch._rollouts
     if general:
         from robodyn.sim import _compiled_contacts as cc
 
@@ -100,6 +111,8 @@ def worth_it(steps: int, system=None, controller=False) -> bool:
     """engine="auto": use the compiled loop when it is compiled already or the run is long
     (the kernel that would take ``system`` and ``controller``; without them the fixed-base one)."""
     general = system is not None and _general(system, controller)
+    if system is not None and getattr(system, "hard", None) is not None:
+        general = "hard"
     return steps >= AUTO_MIN_STEPS or bool(_kernels(general)[0].signatures)
 
 
@@ -115,9 +128,13 @@ def eligible(system, controller, integrator, sensor, x0) -> bool:
         return False
     if not (integrator == "rk4" or type(integrator) is RK4):
         return False
-    if (system.hard is not None or system._fext_const is not None
-            or system._fext_fun is not None):
+    if system._fext_const is not None or system._fext_fun is not None:
         return False
+    if system.hard is not None:
+        ax = system.hard.axes
+        if system.contacts or not (isinstance(ax, str) and 0 < len(ax) == len(set(ax.lower()))
+                                   and set(ax.lower()) <= set("xyz")):
+            return False  # hard and soft contacts together, or bad axes: the Python loop
     if controller is not None and controller.system is not system:
         return False
     return np.ndim(x0) in (1, 2)
@@ -218,6 +235,26 @@ def _rollouts(P, X0, nq, nv, act, qidx, kp, kd, QD, vd, gcomp, lim, coul, veps, 
         ST[b, 0], ST[b, 1] = st, k
 
 
+def _error(st: int, k: int, b: int, XL, UL, T, t0: float, dt: float, log_every: int,
+           n_log: int):
+    """The SimulationError of rollout b whose kernel stopped at step k with status st."""
+    from robodyn.errors import SimulationError
+
+    # diverged (st = −1, k = the step after it): the kernel wrote x after the logs so far;
+    # a failed step k: x_bad is the last state logged before it
+    jk = (k - 1) // log_every if st == -1 else k // log_every
+    x_bad = XL[min(jk + 1, n_log - 1)] if st == -1 else XL[jk]
+    err = SimulationError(
+        f"the state diverged at t = {t0 + k * dt:.6g} s (step {k}, rollout {b}): x = "
+        f"{np.array2string(x_bad, precision=5, threshold=40)}" if st == -1 else
+        f"the dynamics failed at t = {t0 + k * dt:.6g} s (rollout {b}, kernel status {st})")
+    err.t = t0 + k * dt
+    err.x = x_bad
+    err.x_prev = XL[jk]
+    err.trajectory = Trajectory(T[:jk + 1], XL[:jk + 1], UL[:jk + 1])
+    return err
+
+
 def run(system, x0: np.ndarray, t0: float, n: int, dt: float, controller, log_every: int,
         divergence_bound: float, u=None):
     """The compiled loop; returns (T, X, U, signals, info) or None when not applicable.
@@ -229,7 +266,7 @@ def run(system, x0: np.ndarray, t0: float, n: int, dt: float, controller, log_ev
         return None
     import time
 
-    from robodyn.errors import InputError, SimulationError
+    from robodyn.errors import InputError
 
     model = system.model
     nq, nv, nu = model.nq, model.nv, system.nu
@@ -269,6 +306,11 @@ def run(system, x0: np.ndarray, t0: float, n: int, dt: float, controller, log_ev
     tail = (gcomp, system.torque_limit, system.coulomb, float(system.friction_velocity),
             int(mode))
     loop = (int(n), float(dt), int(every), int(log_every), float(divergence_bound) ** 2)
+    if system.hard is not None:
+        from robodyn.sim._compiled_hard import run_hard
+
+        return run_hard(system, X0, P, args, QD, vd, UF, tail, loop, batched, t0, n, dt,
+                        controller, every, log_every, n_log)
     general = _general(system, controller)
     one, many = _kernels(general)
     if general:
@@ -291,18 +333,8 @@ def run(system, x0: np.ndarray, t0: float, n: int, dt: float, controller, log_ev
     bad = np.flatnonzero(ST[:, 0] != 0)
     if bad.size:
         b = int(bad[0])
-        st, k = int(ST[b, 0]), int(ST[b, 1])
-        jk = k // log_every
-        x_bad = XL[b, min(jk + (1 if st == -1 else 0), n_log - 1)] if st == -1 else XL[b, jk]
-        err = SimulationError(
-            f"the state diverged at t = {t0 + k * dt:.6g} s (step {k}, rollout {b}): x = "
-            f"{np.array2string(x_bad, precision=5, threshold=40)}" if st == -1 else
-            f"the dynamics failed at t = {t0 + k * dt:.6g} s (rollout {b}, kernel status {st})")
-        err.t = t0 + k * dt
-        err.x = x_bad
-        err.x_prev = XL[b, jk]
-        err.trajectory = Trajectory(T[:jk + 1], XL[b, :jk + 1], UL[b, :jk + 1])
-        raise err
+        raise _error(int(ST[b, 0]), int(ST[b, 1]), b, XL[b], UL[b], T, t0, dt, log_every,
+                     n_log)
     X = XL.transpose(1, 0, 2) if batched else XL[0]
     U = UL.transpose(1, 0, 2) if batched else UL[0]
     E = EL.transpose(1, 0, 2) if batched else EL[0]

@@ -178,8 +178,8 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
       max |x| exceeds it (and on any NaN/∞), naming the time and the state.
       The error carries ``t``, ``x``, ``x_prev`` and the log so far (``trajectory``);
     - ``engine``: "auto" runs the compiled loop (:mod:`robodyn.sim._compiled`: a
-      RobotSystem, fixed or floating base, with or without soft contacts, under
-      a JointPD or a constant u, with RK4; no hard contacts, external wrenches
+      RobotSystem, fixed or floating base, with soft or hard contacts (not
+      both), under a JointPD or a constant u, with RK4; no external wrenches
       or sensor) when the run is eligible and either long (≥ 100,000 steps in
       all) or its kernel is compiled already (compiling takes 10–30 s once per
       kernel; numba caches it on disk); else the Python loop. "python" or "compiled" force one
@@ -223,8 +223,9 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
                         "system": type(system).__name__, **extra}
                 return Trajectory(T, X, U, sig, info)
         if engine == "compiled":
-            raise InputError("engine='compiled' needs a RobotSystem without hard contacts "
-                             "or external wrenches, a JointPD whose period is a multiple of dt "
+            raise InputError("engine='compiled' needs a RobotSystem without external "
+                             "wrenches (and not soft and hard contacts together), a JointPD "
+                             "whose period is a multiple of dt "
                              "(or no controller and a constant u), RK4 and no sensor"
                              + ("" if _compiled.available else
                                                     " (and the dynamics core's aba1 kernel)"))
