@@ -201,6 +201,11 @@ Lᵀ L factorization, L⁻¹ and L⁻¹ L⁻ᵀ in lanes, every loop walking anc
 L⁻¹ have entries only at (dof, ancestor)). The skipped terms are exact zeros, so this gives
 the bits of the single call's dense loops (which stay: walking the chains made the single
 call 25 % slower on ANYmal C, 4.2 against 3.3 µs).
+Against the per-state kernels (the same process, busy machine): RNEA 3.1–3.3×, b 3.0–3.5×,
+g 2.5×, CRBA 2.3× (Panda) and 1.6× (ANYmal C) when they were built; this round (serial
+batches of 10,000, µs a state, measured an hour apart): ABA 1.02 → 0.32 (Panda) and
+2.33 → 0.79 (ANYmal C), M⁻¹ 0.78 → 0.32 and 2.57 → 1.33, ANYmal C's CRBA block
+1.11–1.24 → 0.81–0.89.
 What it took: a step's lane loop must be small (one loop over a whole RNEA forward step
 stayed scalar; split into X v, X a, joint terms and I a + v ×* I v it vectorizes), and
 everything a loop reads from the model is hoisted into scalars first. A loop that writes
