@@ -13,8 +13,9 @@ robodyn models):
    (``mj_step(nstep=n)``); batched: robodyn's compiled rollouts (one per
    thread) against ``mujoco.rollout`` (its C thread pool).
 2. ANYmal C dropped on the ground under joint PD: robodyn with hard contacts
-   (KKT + impact map, RK4; Python loop) and with soft contacts (spring-damper +
-   regularized Coulomb friction, RK4): the Python loop, the compiled loop
+   (KKT + impact map + release, RK4; the Python loop and the compiled loop,
+   ``engine="compiled"``: KKT, impact map and release in numba) and with soft
+   contacts (spring-damper + regularized Coulomb friction, RK4): the Python loop, the compiled loop
    (``engine="compiled"``: feet kinematics, contact law and ABA in numba), and
    batches (compiled rollouts, one per thread; the Python loop through the
    vectorized ABA); MuJoCo with sphere feet on a plane (its soft-constraint
@@ -183,8 +184,12 @@ def anymal_case(seconds: float, batch: int, rows: list):
                                                     damping=2 * np.sqrt(2e4 * 12.0),
                                                     friction=0.8, radius=FOOT_RADIUS)])
     pd_h, pd_s = JointPD(hard, kp=kp, kd=kd, q_des=qj), JointPD(soft, kp=kp, kd=kd, q_des=qj)
-    simulate(hard, hard.state(q), 0.01, 1e-3, pd_h, progress=False)
-    t_h = _best(lambda: simulate(hard, hard.state(q), seconds, 1e-3, pd_h, progress=False), 1)
+    simulate(hard, hard.state(q), 0.01, 1e-3, pd_h, engine="python", progress=False)
+    t_h = _best(lambda: simulate(hard, hard.state(q), seconds, 1e-3, pd_h, engine="python",
+                                 progress=False), 1)
+    simulate(hard, hard.state(q), 0.01, 1e-3, pd_h, engine="compiled", progress=False)
+    t_hc = _best(lambda: simulate(hard, hard.state(q), seconds, 1e-3, pd_h, engine="compiled",
+                                  progress=False))
     t_s = _best(lambda: simulate(soft, soft.state(q), seconds, 1e-3, pd_s, engine="python",
                                  progress=False), 1)
     simulate(soft, soft.state(q), 0.01, 1e-3, pd_s, engine="compiled", progress=False)
@@ -216,8 +221,10 @@ def anymal_case(seconds: float, batch: int, rows: list):
     t_mn = _best(mj_native)
     t_mb = _best(lambda: mj_rollout.rollout(ma, datas, state0, ctrl), 2)
     rows += [
-        ("ANYmal C drop, joint PD", "robodyn hard contacts (KKT, RK4) vs MuJoCo (Euler)",
-         n / t_h, n / t_mn),
+        ("ANYmal C drop, joint PD", "robodyn hard contacts (KKT, RK4), Python loop vs MuJoCo "
+         "(Euler)", n / t_h, n / t_mn),
+        ("ANYmal C drop, joint PD", "robodyn hard contacts (KKT, RK4), compiled loop vs MuJoCo "
+         "(Euler)", n / t_hc, n / t_mn),
         ("ANYmal C drop, joint PD", "robodyn soft contacts (RK4), Python loop vs MuJoCo "
          "(Euler)", n / t_s, n / t_mn),
         ("ANYmal C drop, joint PD", "robodyn soft contacts (RK4), compiled loop vs MuJoCo "
