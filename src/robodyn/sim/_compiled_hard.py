@@ -15,7 +15,10 @@ each step it applies :meth:`RobotSystem.discrete_update`: a point with φ ≤ 0
 and φ̇ < 0 becomes active, anchored on the surface below it, and
 u⁺ = u⁻ − M⁻¹J_cᵀ (J_c M⁻¹J_cᵀ)⁻¹ J_c u⁻; then active contacts with a normal
 force below −``force_tol`` are released, the most negative first. The events
-come back with their times.
+come back with their times. The next step's first RK4 stage is at the state
+the release check solved at: it reuses that solve's J_c, γ, M⁻¹ and factor of
+Λ⁻¹ and only updates u̇₀ by M⁻¹ (τ − τ') for the new input. Results equal the
+Python loop's to rounding.
 """
 
 from __future__ import annotations
@@ -99,18 +102,32 @@ def _point(p, x, nv, J):
 
 
 @njit(cache=True)
-def _solve_psd(L, rhs, out):
-    """out = L⁻¹ rhs for a symmetric PSD L: Cholesky when well conditioned (the diagonal of
-    the factor above 1e-9 of its largest), else least squares (rcond 1e-10); False when
-    L or rhs is not finite."""
+def _tri_solve(C, m, rhs, out):
+    """out = (C Cᵀ)⁻¹ rhs for the lower Cholesky factor C[:m, :m]."""
+    for i in range(m):
+        s = rhs[i]
+        for k in range(i):
+            s -= C[i, k] * out[k]
+        out[i] = s / C[i, i]
+    for i in range(m - 1, -1, -1):
+        s = out[i]
+        for k in range(i + 1, m):
+            s -= C[k, i] * out[k]
+        out[i] = s / C[i, i]
+
+
+@njit(cache=True)
+def _solve_psd(L, rhs, out, C):
+    """out = L⁻¹ rhs for a symmetric PSD L: Cholesky (factor into C) when well conditioned
+    (the diagonal of the factor above 1e-9 of its largest), else least squares (rcond
+    1e-10). Returns 1 (Cholesky), 2 (least squares) or 0 when L or rhs is not finite."""
     m = L.shape[0]
     for i in range(m):
         if not np.isfinite(rhs[i]):
-            return False
+            return 0
         for j in range(m):
             if not np.isfinite(L[i, j]):
-                return False
-    C = np.zeros((m, m))
+                return 0
     ok = True
     for j in range(m):
         s = L[j, j]
@@ -132,21 +149,12 @@ def _solve_psd(L, rhs, out):
             dmax = max(dmax, C[j, j])
         ok = dmin > 1e-9 * dmax
     if ok:
-        for i in range(m):
-            s = rhs[i]
-            for k in range(i):
-                s -= C[i, k] * out[k]
-            out[i] = s / C[i, i]
-        for i in range(m - 1, -1, -1):
-            s = out[i]
-            for k in range(i + 1, m):
-                s -= C[k, i] * out[k]
-            out[i] = s / C[i, i]
-        return True
+        _tri_solve(C, m, rhs, out)
+        return 1
     sol = np.linalg.lstsq(L, rhs.copy(), rcond=1e-10)[0]
     for i in range(m):
         out[i] = sol[i]
-    return True
+    return 2
 
 
 @njit(cache=True)
@@ -194,8 +202,8 @@ def _keep(Jc, m, nv, keep):
 
 
 @njit(cache=True)
-def _project(Jc, m, nv, keep, mk, MI, rhs, sol, JMi):
-    """JMi = J_k M⁻¹ (mk, nv); sol = (J_k M⁻¹ J_kᵀ)⁻¹ rhs (mk); False on a non-finite solve."""
+def _project(Jc, m, nv, keep, mk, MI, rhs, sol, JMi, C):
+    """JMi = J_k M⁻¹ (mk, nv); sol = (J_k M⁻¹ J_kᵀ)⁻¹ rhs (mk); the code of _solve_psd."""
     i2 = 0
     for i in range(m):
         if not keep[i]:
@@ -217,7 +225,7 @@ def _project(Jc, m, nv, keep, mk, MI, rhs, sol, JMi):
                 s += JMi[a, k] * Jc[i, k]
             L[a, i2] = s
         i2 += 1
-    return _solve_psd(L, rhs[:mk], sol)
+    return _solve_psd(L, rhs[:mk], sol, C)
 
 
 @njit(cache=True)
@@ -237,20 +245,77 @@ def _torques(x, nq, nv, act, u, lim, coul, veps, tau):
 
 
 @njit(cache=True)
+def _forces(active, keep, m, na, sol, F):
+    """F[c, a] = the solution of row (c, a) (zero for dropped rows)."""
+    i2 = 0
+    for i in range(m):
+        c = -1
+        cnt = 0
+        for cc in range(active.shape[0]):  # the contact of row i
+            if active[cc]:
+                if cnt == i // na:
+                    c = cc
+                    break
+                cnt += 1
+        if keep[i]:
+            F[c, i % na] = sol[i2]
+            i2 += 1
+
+
+@njit(cache=True)
+def _correct(Jc, bias, m, nv, keep, mk, JMi, C, rhs, sol, qdd):
+    """The KKT solve on a factored Λ⁻¹: F_k = Λ (γ − J_k u̇₀), u̇ = u̇₀ + M⁻¹ J_kᵀ F_k."""
+    i2 = 0
+    for i in range(m):
+        if not keep[i]:
+            continue
+        s2 = bias[i]
+        for j in range(nv):
+            s2 -= Jc[i, j] * qdd[j]
+        rhs[i2] = s2
+        i2 += 1
+    _tri_solve(C, mk, rhs, sol)
+    for j in range(nv):
+        s2 = 0.0
+        for a in range(mk):
+            s2 += JMi[a, j] * sol[a]
+        qdd[j] += s2
+
+
+@njit(cache=True)
 def _kkt(P, x, nq, nv, tau, mode, PL, FS, ints, floats, HC, rows, active, anchors, qdd, F,
          S):
-    """q̈ (into qdd) and the forces F (nh, na) of the active contacts (the KKT system)."""
-    Jc, bias, R, Jb, T, E, W, b6, keep, MI, rhs, sol, JMi = S
-    st = _aba1(P, x[:nq], x[nq:], tau, qdd, mode)
+    """q̈ (into qdd) and the forces F (nh, na) of the active contacts (the KKT system).
+
+    The kinematics, M⁻¹ and the factor of Λ⁻¹ are kept (Z: valid, armed, m, mk): an armed
+    call at the same state and modes (the first RK4 stage after the discrete update, which
+    solved there) only redoes u̇₀ = u̇₀' + M⁻¹ (τ − τ') and the solve."""
+    Jc, bias, R, Jb, T, E, W, b6, keep, MI, rhs, sol, JMi, C, a0s, taus, Z = S
     na = rows.shape[0]
     for c in range(F.shape[0]):
         for a in range(na):
             F[c, a] = 0.0
-    if st != 0:
-        return st
     any_act = False
     for c in range(active.shape[0]):
         any_act |= active[c]
+    armed = Z[1] == 1
+    Z[1] = 0
+    if any_act and armed and Z[0] == 1:
+        m, mk = Z[2], Z[3]
+        for j in range(nv):
+            s2 = a0s[j]
+            for k in range(nv):
+                dtk = tau[k] - taus[k]
+                if dtk != 0.0:
+                    s2 += MI[j, k] * dtk
+            qdd[j] = s2
+        _correct(Jc, bias, m, nv, keep, mk, JMi, C, rhs, sol, qdd)
+        _forces(active, keep, m, na, sol, F)
+        return 0
+    Z[0] = 0
+    st = _aba1(P, x[:nq], x[nq:], tau, qdd, mode)
+    if st != 0:
+        return st
     if not any_act:
         return 0
     s, m = _stack(P, x, nq, nv, PL, FS, ints, floats, rows, active, True, Jc, bias, R, Jb,
@@ -280,6 +345,9 @@ def _kkt(P, x, nq, nv, tau, mode, PL, FS, ints, floats, HC, rows, active, anchor
     st = _minv1(P, x[:nq], MI)
     if st != 0:
         return st
+    for j in range(nv):
+        a0s[j] = qdd[j]
+        taus[j] = tau[j]
     i2 = 0
     for i in range(m):
         if not keep[i]:
@@ -289,28 +357,17 @@ def _kkt(P, x, nq, nv, tau, mode, PL, FS, ints, floats, HC, rows, active, anchor
             s2 -= Jc[i, j] * qdd[j]
         rhs[i2] = s2
         i2 += 1
-    if not _project(Jc, m, nv, keep, mk, MI, rhs, sol, JMi):
+    code = _project(Jc, m, nv, keep, mk, MI, rhs, sol, JMi, C)
+    if code == 0:
         return KKT_FAILED
     for j in range(nv):
         s2 = 0.0
         for a in range(mk):
             s2 += JMi[a, j] * sol[a]
         qdd[j] += s2
-    i2 = 0
-    ia, a = 0, 0
-    for i in range(m):
-        c = -1
-        cnt = 0
-        for cc in range(active.shape[0]):  # the contact of row i
-            if active[cc]:
-                if cnt == i // na:
-                    c = cc
-                    break
-                cnt += 1
-        a = i % na
-        if keep[i]:
-            F[c, a] = sol[i2]
-            i2 += 1
+    _forces(active, keep, m, na, sol, F)
+    if code == 1:
+        Z[0], Z[2], Z[3] = 1, m, mk
     return 0
 
 
@@ -333,7 +390,8 @@ def _jump(P, x, t, nq, nv, act, u, lim, coul, veps, mode, PL, FS, ints, floats, 
           active, anchors, tau, qdd, F, S, gap, EVT, EVI, ne):
     """RobotSystem.discrete_update on x (in place): touchdown + impact map, release. Returns
     (status, number of events); F holds the contact forces, gap the gaps φ (signals)."""
-    Jc, bias, R, Jb, T, E, W, b6, keep, MI, rhs, sol, JMi = S
+    Jc, bias, R, Jb, T, E, W, b6, keep, MI, rhs, sol, JMi, C, _, _, Z = S
+    Z[0] = Z[1] = 0
     nh, na = PL.shape[0], rows.shape[0]
     n0, n1, n2 = HC[0], HC[1], HC[2]
     new = np.zeros(nh, dtype=np.bool_)
@@ -382,7 +440,7 @@ def _jump(P, x, t, nq, nv, act, u, lim, coul, veps, mode, PL, FS, ints, floats, 
                     s2 += Jc[i, j] * x[nq + j]
                 rhs[i2] = s2
                 i2 += 1
-            if not _project(Jc, m, nv, keep, mk, MI, rhs, sol, JMi):
+            if _project(Jc, m, nv, keep, mk, MI, rhs, sol, JMi, C) == 0:
                 return KKT_FAILED, ne
             for j in range(nv):
                 s2 = 0.0
@@ -438,7 +496,9 @@ def _rollout(P, x0, nq, nv, act, qidx, kp, kd, qd, vd, uff, gcomp, lim, coul, ve
     S = (np.empty((m, nv)), np.empty(m), np.empty((nh, 3)), np.empty(6 * nv),
          np.empty((nb + 1, 4, 4)), np.empty((4, 4)), np.empty((nb, 12)), np.empty(6),
          np.empty(m, dtype=np.bool_), np.empty((nv, nv)), np.empty(m), np.empty(m),
-         np.empty((m, nv)))
+         np.empty((m, nv)), np.empty((m, m)), np.empty(nv), np.empty(nv),
+         np.zeros(4, dtype=np.int64))
+    Z = S[-1]
     man = fq.shape[0] > 0
     X = np.empty((1, nx))
     X[0, :] = x0
@@ -471,6 +531,7 @@ def _rollout(P, x0, nq, nv, act, qidx, kp, kd, qd, vd, uff, gcomp, lim, coul, ve
             if st != 0:
                 NE[0] = ne
                 return st, k
+            Z[1] = 1  # the next KKT call (stage 1) is at the state the update solved at
         if k % log_every == 0:
             XL[j, :] = x
             UL[j, :] = u
@@ -531,6 +592,7 @@ def _rollout(P, x0, nq, nv, act, qidx, kp, kd, qd, vd, uff, gcomp, lim, coul, ve
         if st != 0:
             NE[0] = ne
             return st, k
+        Z[1] = 1
         s = 0.0
         for i in range(nx):
             s += x[i] * x[i]
