@@ -153,3 +153,20 @@ def test_ineligible_runs_go_to_python(anymal):
     sys = RobotSystem(model, hard_contacts=HardContacts(FEET, radius=RADIUS))
     assert _compiled.eligible(sys, None, "rk4", None, x0)
     assert not _compiled.eligible(sys, None, "euler", None, x0)
+
+
+@pytest.mark.parametrize("kw", [
+    {"initially_active": ("foot_hind", "foot_front")},  # standing, pushed: stick / release
+    {"initially_active": ("foot_hind", "foot_front"), "release": False},
+    {"initially_active": ("foot_hind",), "baumgarte": (0.0, 0.0)},
+])
+def test_planar_modes_equal_python(kw):
+    model = rd.models.planar_legged()
+    q0 = np.array(rd.models.PLANAR_LEGGED_START)
+    hc = HardContacts(["foot_hind", "foot_front"], axes="xz", **kw)
+    sys = RobotSystem(model, actuated=model.joint_names[3:], hard_contacts=hc, coulomb=0.05)
+    kp = np.array([200.0, 200, 200, 200, 20, 10, 1])
+    pd = JointPD(sys, kp=kp, kd=0.1 * kp, q_des=q0[3:] + 0.3, rate=500.0)
+    py, mp, cc, mc = _both(sys, sys.state(q0), 0.3, pd, log_every=7)
+    _same(py, mp, cc, mc)
+    assert (len(mp[0]) == 0) == (kw.get("release") is False)
