@@ -64,3 +64,21 @@ class RigidBody:
     def world_momentum(self, x):
         C = spatial.quat_to_rotmat(x[..., :4])
         return np.einsum("...ij,...j->...i", C, self.I * x[..., 4:])
+
+
+ANYMAL_FEET = ["LF_FOOT", "LH_FOOT", "RF_FOOT", "RH_FOOT"]
+
+
+def anymal_drop_state(model, radius: float = 0.02, height: float = 0.03) -> np.ndarray:
+    """ANYmal C's q with bent legs, the lowest foot sphere ``height`` above the ground and
+    the base rolled by 0.1 rad, so that the feet land one by one."""
+    from robodyn.kinematics import frame_pose
+
+    q = model.neutral()
+    for leg, s in (("LF", 1), ("RF", 1), ("LH", -1), ("RH", -1)):
+        q[model.q_slice(f"{leg}_HFE")] = 0.4 * s
+        q[model.q_slice(f"{leg}_KFE")] = -0.8 * s
+    lowest = min(frame_pose(model, q, f)[2, 3] for f in ANYMAL_FEET)
+    q[2] = height - lowest + radius
+    q[3:7] = [np.cos(0.05), np.sin(0.05), 0.0, 0.0]
+    return q

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _sim_helpers import ANYMAL_FEET, anymal_drop_state
 
 import robodyn as rd
 from robodyn.errors import InputError, SimulationError
@@ -17,21 +18,15 @@ from robodyn.sim import HardContacts, JointPD, RobotSystem, SoftContact, _compil
 pytestmark = pytest.mark.skipif(not _compiled.available,
                                 reason="this dynamics core has no njit-callable aba1")
 
-FEET = ["LF_FOOT", "LH_FOOT", "RF_FOOT", "RH_FOOT"]
+FEET = ANYMAL_FEET
 RADIUS = 0.02
 
 
 @pytest.fixture(scope="module")
 def anymal():
     model = rd.models.anymal_c()
-    q = model.neutral()
-    for leg, s in (("LF", 1), ("RF", 1), ("LH", -1), ("RH", -1)):
-        q[model.q_slice(f"{leg}_HFE")] = 0.4 * s
-        q[model.q_slice(f"{leg}_KFE")] = -0.8 * s
-    lowest = min(rd.frame_pose(model, q, f)[2, 3] for f in FEET)
-    q[2] = 0.03 - lowest + RADIUS
-    q[3:7] = [np.cos(0.05), np.sin(0.05), 0.0, 0.0]  # rolled: the feet land one by one
-    return model, q
+    # feet 3 cm above the ground (touchdown at ~0.08 s), rolled: they land one by one
+    return model, anymal_drop_state(model, RADIUS)
 
 
 def _both(sys, x0, t_final, ctrl=None, **kw):

@@ -40,7 +40,8 @@ def _invalidate_stale_cache() -> None:
 
     Numba keys a cached function by its own source file only; the compiled loops
     embed the ABA, M⁻¹ and gravity kernels (dynamics/_*.py), the kinematics plan walk and
-    frame bias (kinematics/_core.py) and x ⊕ δ (sim/robot.py), so those files' stamps are
+    frame bias (kinematics/_core.py), x ⊕ δ (sim/robot.py) and the contact loops' shared
+    helpers (sim/_compiled_contacts.py, used by _compiled_hard), so those files' stamps are
     checked too.
     """
     import os
@@ -50,7 +51,7 @@ def _invalidate_stale_cache() -> None:
         here = Path(__file__).resolve()
         pkg = here.parent.parent
         files = [*sorted((pkg / "dynamics").glob("_*.py")), pkg / "kinematics" / "_core.py",
-                 here.parent / "robot.py"]
+                 here.parent / "robot.py", here.parent / "_compiled_contacts.py"]
         stamp = ";".join(f"{f.parent.name}/{f.name}:{f.stat().st_mtime_ns}:{f.stat().st_size}"
                          for f in files)
         cache = here.parent / "__pycache__"

@@ -62,8 +62,8 @@ def contact_tables(system) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def _deriv(P, x, nq, nv, act, u, lim, coul, veps, mode, PL, CP, tau, qdd, J, out):
-    """out = (v, q̈) with q̈ = ABA(q, v, Sᵀ clip(u) − τ_c tanh(v/v_ε) + Σ J_Pᵀ F)."""
+def _torques(x, nq, nv, act, u, lim, coul, veps, tau):
+    """τ = Sᵀ clip(u, ±lim) − τ_c tanh(v / v_ε) (the loops' joint torques)."""
     for i in range(nv):
         tau[i] = 0.0
     for i in range(act.shape[0]):
@@ -76,6 +76,46 @@ def _deriv(P, x, nq, nv, act, u, lim, coul, veps, mode, PL, CP, tau, qdd, J, out
     for i in range(nv):
         if coul[i] != 0.0:
             tau[i] -= coul[i] * np.tanh(x[nq + i] / veps)
+
+
+@njit(cache=True)
+def _jp_columns(p, J, e0, e1, e2, nv):
+    """Linear rows of the rotational columns after ``_chain_plan``: n_k × (r_IE − r_Ik)
+    (as ``_jac_plan`` does), for the frame plan p at world position e."""
+    for i in range(int(p[0])):
+        o = PLAN_H + PLAN_R * i
+        kind = p[o]
+        if kind == K_FIXED or kind == K_PRI:
+            continue
+        cc = int(p[o + 3])
+        nc = 1
+        if kind == K_FREE:
+            cc += 3
+            nc = 3
+        for j in range(cc, cc + nc):
+            d0, d1, d2 = e0 - J[j], e1 - J[j + nv], e2 - J[j + 2 * nv]
+            a0, a1, a2 = J[j + 3 * nv], J[j + 4 * nv], J[j + 5 * nv]
+            J[j] = a1 * d2 - a2 * d1
+            J[j + nv] = a2 * d0 - a0 * d2
+            J[j + 2 * nv] = a0 * d1 - a1 * d0
+
+
+@njit(cache=True)
+def _point(p, x, nv, J):
+    """(status, r0, r1, r2): the frame's world position and its world-aligned J (6 nv, as
+    ``_jac_plan``) at q = x[:nq]."""
+    for k in range(6 * nv):
+        J[k] = 0.0
+    pw = _chain_plan(p, x, 0, J, 0, nv, True)
+    e0, e1, e2 = pw[4], pw[8], pw[12]
+    _jp_columns(p, J, e0, e1, e2, nv)
+    return pw[0], e0, e1, e2
+
+
+@njit(cache=True)
+def _deriv(P, x, nq, nv, act, u, lim, coul, veps, mode, PL, CP, tau, qdd, J, out):
+    """out = (v, q̈) with q̈ = ABA(q, v, Sᵀ clip(u) − τ_c tanh(v/v_ε) + Σ J_Pᵀ F)."""
+    _torques(x, nq, nv, act, u, lim, coul, veps, tau)
     if PL.shape[0] > 0 and _bad_at(x, 0, nq):
         return BAD_Q
     st = 0
@@ -90,23 +130,7 @@ def _deriv(P, x, nq, nv, act, u, lim, coul, veps, mode, PL, CP, tau, qdd, J, out
         phi = (e0 * n0 + e1 * n1 + e2 * n2) - CP[c, C_OFF] - CP[c, C_RAD]
         if not phi < 0.0:
             continue
-        # linear rows of the rotational columns: n_k × (r_IE − r_Ik) (as _jac_plan)
-        for i in range(int(p[0])):
-            o = PLAN_H + PLAN_R * i
-            kind = p[o]
-            if kind == K_FIXED or kind == K_PRI:
-                continue
-            cc = int(p[o + 3])
-            nc = 1
-            if kind == K_FREE:
-                cc += 3
-                nc = 3
-            for j in range(cc, cc + nc):
-                d0, d1, d2 = e0 - J[j], e1 - J[j + nv], e2 - J[j + 2 * nv]
-                a0, a1, a2 = J[j + 3 * nv], J[j + 4 * nv], J[j + 5 * nv]
-                J[j] = a1 * d2 - a2 * d1
-                J[j + nv] = a2 * d0 - a0 * d2
-                J[j + 2 * nv] = a0 * d1 - a1 * d0
+        _jp_columns(p, J, e0, e1, e2, nv)
         r0 = r1 = r2 = 0.0  # ṙ = J_P v
         for j in range(nv):
             vj = x[nq + j]

@@ -32,16 +32,11 @@ from robodyn.dynamics._crba import minv1 as _minv1
 from robodyn.dynamics._rnea import gravity1 as _gravity1
 from robodyn.kinematics._core import (
     BAD_Q,
-    K_FIXED,
-    K_FREE,
-    K_PRI,
-    PLAN_H,
-    PLAN_R,
     REF_WORLD_ALIGNED,
     _bad_at,
-    _chain_plan,
     _frame_bias1,
 )
+from robodyn.sim._compiled_contacts import _point, _torques
 from robodyn.sim.robot import _plus_kernel
 
 __all__: list[str] = []
@@ -72,33 +67,6 @@ def hard_tables(system):
                    1.0 if h.release else 0.0])
     rows = np.array(["xyz".index(ch) for ch in h.axes.lower()], dtype=np.int64)
     return PL, FS, c.ints, c.floats, HC, rows
-
-
-@njit(cache=True)
-def _point(p, x, nv, J):
-    """(status, r0, r1, r2): the frame's world position and its world-aligned J (6 nv, as
-    ``_jac_plan``) at q = x[:nq]."""
-    for k in range(6 * nv):
-        J[k] = 0.0
-    pw = _chain_plan(p, x, 0, J, 0, nv, True)
-    e0, e1, e2 = pw[4], pw[8], pw[12]
-    for i in range(int(p[0])):
-        o = PLAN_H + PLAN_R * i
-        kind = p[o]
-        if kind == K_FIXED or kind == K_PRI:
-            continue
-        cc = int(p[o + 3])
-        nc = 1
-        if kind == K_FREE:
-            cc += 3
-            nc = 3
-        for j in range(cc, cc + nc):
-            d0, d1, d2 = e0 - J[j], e1 - J[j + nv], e2 - J[j + 2 * nv]
-            a0, a1, a2 = J[j + 3 * nv], J[j + 4 * nv], J[j + 5 * nv]
-            J[j] = a1 * d2 - a2 * d1
-            J[j + nv] = a2 * d0 - a0 * d2
-            J[j + 2 * nv] = a0 * d1 - a1 * d0
-    return pw[0], e0, e1, e2
 
 
 @njit(cache=True)
@@ -226,22 +194,6 @@ def _project(Jc, m, nv, keep, mk, MI, rhs, sol, JMi, C):
             L[a, i2] = s
         i2 += 1
     return _solve_psd(L, rhs[:mk], sol, C)
-
-
-@njit(cache=True)
-def _torques(x, nq, nv, act, u, lim, coul, veps, tau):
-    for i in range(nv):
-        tau[i] = 0.0
-    for i in range(act.shape[0]):
-        ui = u[i]
-        if ui > lim[i]:
-            ui = lim[i]
-        elif ui < -lim[i]:
-            ui = -lim[i]
-        tau[act[i]] = ui
-    for i in range(nv):
-        if coul[i] != 0.0:
-            tau[i] -= coul[i] * np.tanh(x[nq + i] / veps)
 
 
 @njit(cache=True)
