@@ -79,6 +79,18 @@ def _torques(x, nq, nv, act, u, lim, coul, veps, tau):
 
 
 @njit(cache=True)
+def _pd(P, x, nq, act, qidx, kp, kd, qd, vd, uff, gcomp, g, e, u):
+    """u = K_p e + K_d (v_d − v) + u_ff (+ g(q)), e = q_d − q: JointPD at a controller tick."""
+    if gcomp:
+        _gravity1(P, x[:nq], g)
+    for i in range(act.shape[0]):
+        e[i] = qd[i] - x[qidx[i]]
+        u[i] = kp[i] * e[i] + kd[i] * (vd[i] - x[nq + act[i]]) + uff[i]
+        if gcomp:
+            u[i] += g[act[i]]
+
+
+@njit(cache=True)
 def _jp_columns(p, J, e0, e1, e2, nv):
     """Linear rows of the rotational columns after ``_chain_plan``: n_k × (r_IE − r_Ik)
     (as ``_jac_plan`` does), for the frame plan p at world position e."""
@@ -177,13 +189,7 @@ def _rollout(P, x0, nq, nv, act, qidx, kp, kd, qd, vd, uff, gcomp, lim, coul, ve
         h = (t + dt) - t
         h2, h6, h12 = 0.5 * h, h / 6.0, h / 12.0
         if k % every == 0 and nu:
-            if gcomp:
-                _gravity1(P, x[:nq], g)
-            for i in range(nu):
-                e[i] = qd[i] - x[qidx[i]]
-                u[i] = kp[i] * e[i] + kd[i] * (vd[i] - x[nq + act[i]]) + uff[i]
-                if gcomp:
-                    u[i] += g[act[i]]
+            _pd(P, x, nq, act, qidx, kp, kd, qd, vd, uff, gcomp, g, e, u)
         if k % log_every == 0:
             XL[j, :] = x
             UL[j, :] = u

@@ -29,14 +29,13 @@ from numba import njit, prange
 import robodyn.sim._compiled  # noqa: F401  (first: it drops this module's stale numba cache)
 from robodyn.dynamics._aba import aba1 as _aba1
 from robodyn.dynamics._crba import minv1 as _minv1
-from robodyn.dynamics._rnea import gravity1 as _gravity1
 from robodyn.kinematics._core import (
     BAD_Q,
     REF_WORLD_ALIGNED,
     _bad_at,
     _frame_bias1,
 )
-from robodyn.sim._compiled_contacts import _point, _torques
+from robodyn.sim._compiled_contacts import _pd, _point, _torques
 from robodyn.sim.robot import _plus_kernel
 
 __all__: list[str] = []
@@ -469,13 +468,7 @@ def _rollout(P, x0, nq, nv, act, qidx, kp, kd, qd, vd, uff, gcomp, lim, coul, ve
         h = (t + dt) - t
         h2, h12, h6 = 0.5 * h, h / 12.0, h / 6.0
         if k % every == 0 and nu:
-            if gcomp:
-                _gravity1(P, x[:nq], g)
-            for i in range(nu):
-                e[i] = qd[i] - x[qidx[i]]
-                u[i] = kp[i] * e[i] + kd[i] * (vd[i] - x[nq + act[i]]) + uff[i]
-                if gcomp:
-                    u[i] += g[act[i]]
+            _pd(P, x, nq, act, qidx, kp, kd, qd, vd, uff, gcomp, g, e, u)
         if k == 0:  # the Python loop makes x0 consistent (modes, impact) first
             st, ne = _jump(P, x, t, nq, nv, act, u, lim, coul, veps, mode, PL, FS,
                            ints, floats, HC, rows, active, anchors, tau, qdd, F, S, gap, EVT,
