@@ -54,27 +54,38 @@ def _chromium() -> str | None:
 @pytest.mark.skipif(_chromium() is None, reason="no chromium on this machine (.ci/run installs "
                                                 "Debian's chromium when apt-get works)")
 def test_robot_is_rendered_in_headless_chromium(tmp_path):
+    from dataclasses import replace
+
     from PIL import Image
 
     m = rd.models.irb120()
     q = np.array([0.0, 0.4, -0.2, 0.0, 0.5, 0.0])
-    # no frame axes: only the robot's rods and balls carry these colours (checked: the same
-    # page with the shapes removed has 0 such pixels; with them ~380 orange, ~750 blue)
-    page = export_html(robot_scene(m, frames=[]), _still(m, q), tmp_path / "irb.html")
-    shot = tmp_path / "shot.png"
-    assert screenshot(_chromium(), page, shot, tmp_path / "profile"), \
-        "chromium wrote no screenshot (two tries, 60 s each)"
-    img = np.asarray(Image.open(shot).convert("RGB")).astype(int)
-    h, w, _ = img.shape
-    centre = img[h // 4: 3 * h // 4, w // 4: 3 * w // 4]       # the camera looks at the robot
-    r, g, b = centre[..., 0], centre[..., 1], centre[..., 2]
-    orange = (r > 180) & (g > 70) & (g < 170) & (b < 110)       # the rods (235, 120, 40)
-    blue = (b > 150) & (r < 120) & (b - r > 60)                 # the CoM balls (60, 110, 200)
-    assert orange.sum() > 200, f"only {orange.sum()} rod-coloured pixels near the centre"
-    assert blue.sum() > 300, f"only {blue.sum()} ball-coloured pixels near the centre"
-    # the background stays background: the corners hold none of the robot's colours
-    corner = img[-h // 6:, :w // 6]
-    assert ((corner[..., 0] > 180) & (corner[..., 2] < 110)).sum() == 0
+    # no frame axes: only the robot's rods and balls carry these colours
+    scene = robot_scene(m, frames=[])
+    shots = {}
+    for name, sc in (("robot", scene), ("empty", replace(scene, shapes=[]))):
+        page = export_html(sc, _still(m, q), tmp_path / f"{name}.html")
+        shots[name] = tmp_path / f"{name}.png"
+        assert screenshot(_chromium(), page, shots[name], tmp_path / f"profile-{name}"), \
+            f"chromium wrote no screenshot of the {name} page (two tries, 60 s each)"
+    img, empty = (np.asarray(Image.open(shots[k]).convert("RGB")).astype(int)
+                  for k in ("robot", "empty"))
+    assert img.shape == empty.shape
+    # the robot is what the two pages differ in, wherever a browser notice or the grid falls
+    drawn = np.abs(img - empty).max(axis=-1) > 40
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    orange = drawn & (r > 180) & (g > 70) & (g < 170) & (b < 110)    # the rods (235, 120, 40)
+    blue = drawn & (b > 150) & (r < 120) & (b - r > 60)              # the CoM balls (60, 110, 200)
+    assert orange.sum() > 200, f"only {orange.sum()} rod-coloured pixels drawn"
+    assert blue.sum() > 300, f"only {blue.sum()} ball-coloured pixels drawn"
+    # the robot sits where the camera looks: most of it in the central half of the picture
+    h, w = drawn.shape
+    ys, xs = np.nonzero(orange | blue)
+    centred = (ys > h // 8) & (ys < 7 * h // 8) & (xs > w // 8) & (xs < 7 * w // 8)
+    assert centred.mean() > 0.9, f"only {centred.mean():.0%} of the robot's pixels near the centre"
+    # the empty page holds none of the robot's colours anywhere
+    er, eg, eb = empty[..., 0], empty[..., 1], empty[..., 2]
+    assert ((er > 180) & (eg > 70) & (eg < 170) & (eb < 110)).sum() < 20
 
 
 def test_live_controller_moves_the_viewer_during_a_simulation():

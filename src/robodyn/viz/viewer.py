@@ -218,6 +218,17 @@ class LiveController:
         return self.controller(t, x)
 
 
+# viser's client pops up browser notices (e.g. "Software WebGL rendering detected") over the
+# top-left of the page; a replay opened from disk has no one to read them and they cover the
+# robot, so the exported page hides Mantine's notification layer.
+_HIDE_NOTICES = "<style>.mantine-Notifications-root{display:none !important}</style>"
+
+
+def _without_notices(html: str) -> str:
+    head_end = html.find("</head>")
+    return html if head_end < 0 else html[:head_end] + _HIDE_NOTICES + html[head_end:]
+
+
 def export_html(thing, trajectory, path: str | os.PathLike, fps: float = 25.0,
                 max_frames: int = 250, speed: float = 1.0, dark_mode: bool = False) -> Path:
     """Write a self-contained HTML page that replays ``trajectory`` of ``thing`` (a Scene,
@@ -237,7 +248,7 @@ def export_html(thing, trajectory, path: str | os.PathLike, fps: float = 25.0,
         v.update(trajectory.x[0])
         ser = v.server.get_scene_serializer()
         v.play(trajectory, speed=speed, fps=fps, serializer=ser, max_frames=max_frames)
-        html = ser.as_html(dark_mode=dark_mode)
+        html = _without_notices(ser.as_html(dark_mode=dark_mode))
     finally:
         v.close()
     path.parent.mkdir(parents=True, exist_ok=True)
