@@ -17,12 +17,13 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from robodyn.errors import InputError
+from robodyn.errors import InputError, NonFiniteError, RobodynError
 
 __all__ = ["Trajectory"]
 
@@ -43,6 +44,45 @@ def _jsonable(v):
     return repr(v)
 
 
+def _real(a, name: str) -> np.ndarray:
+    """``a`` as a float64 array; InputError for text, objects and complex numbers."""
+    if np.iscomplexobj(a):
+        raise InputError(f"trajectory {name} must be real, got complex values")
+    try:
+        return np.asarray(a, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"trajectory {name} must be numeric: {exc}") from exc
+
+
+def _read_npz(path: Path) -> dict[str, np.ndarray]:
+    """The arrays of an .npz file, each header checked against its stored size before any
+    array is allocated (a corrupt header cannot ask for more memory than the file holds)."""
+    out = {}
+    with zipfile.ZipFile(path) as zf:
+        for info in zf.infolist():
+            if not info.filename.endswith(".npy"):
+                continue
+            key = info.filename[:-4]
+            with zf.open(info) as fh:
+                version = np.lib.format.read_magic(fh)
+                if version == (1, 0):
+                    shape, _, dtype = np.lib.format.read_array_header_1_0(fh)
+                elif version == (2, 0):
+                    shape, _, dtype = np.lib.format.read_array_header_2_0(fh)
+                else:
+                    raise InputError(f"array {key!r} has an unsupported .npy format "
+                                     f"version {version}")
+                if dtype.hasobject:
+                    raise InputError(f"array {key!r} holds Python objects (refused)")
+                need = int(np.prod(shape, dtype=object)) * dtype.itemsize
+                if need > info.file_size:
+                    raise InputError(f"array {key!r} claims shape {shape} ({need} bytes) but "
+                                     f"only {info.file_size} bytes are stored")
+            with zf.open(info) as fh:
+                out[key] = np.lib.format.read_array(fh, allow_pickle=False)
+    return out
+
+
 @dataclass
 class Trajectory:
     """Samples t (N,), x (N, nx), u (N, nu), ``signals`` {name: (N, ...)}, ``info`` dict."""
@@ -54,10 +94,17 @@ class Trajectory:
     info: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        self.t = np.asarray(self.t, dtype=float).reshape(-1)
+        self.t = _real(self.t, "t").reshape(-1)
         n = self.t.shape[0]
-        self.x = np.asarray(self.x, dtype=float)
-        self.u = np.asarray(self.u, dtype=float)
+        if not np.isfinite(self.t).all():
+            raise NonFiniteError("trajectory time t contains NaN or infinity")
+        back = np.flatnonzero(np.diff(self.t) < 0)
+        if back.size:
+            k = int(back[0])
+            raise InputError(f"trajectory time t must be non-decreasing, but t[{k + 1}] = "
+                             f"{self.t[k + 1]!r} < t[{k}] = {self.t[k]!r}")
+        self.x = _real(self.x, "x")
+        self.u = _real(self.u, "u")
         if self.u.ndim == 1 and self.u.shape[0] == n:
             self.u = self.u.reshape(n, 1)
         if self.x.shape[:1] != (n,) or self.u.shape[:1] != (n,):
@@ -158,18 +205,33 @@ class Trajectory:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Trajectory:
-        """Read a file written by :meth:`save` (.npz or .parquet)."""
+        """Read a file written by :meth:`save` (.npz or .parquet).
+
+        A missing, unreadable, corrupt or inconsistent file (NaN or decreasing times,
+        rows that disagree) raises :class:`~robodyn.errors.InputError` naming it.
+        """
         path = Path(path)
-        if path.suffix == ".parquet":
-            return cls._load_parquet(path)
-        with np.load(path, allow_pickle=False) as z:
-            names = set(z.files)
-            if not {"t", "x", "u"} <= names:
-                raise InputError(f"{os.fspath(path)!r} is not a robodyn trajectory "
-                                 "(needs arrays t, x, u)")
-            meta = json.loads(bytes(z["__meta__"]).decode()) if "__meta__" in names else {}
-            sig = {k.split(":", 1)[1]: z[k] for k in z.files if k.startswith("signal:")}
+        where = os.fspath(path)
+        if not path.is_file():
+            raise InputError(f"trajectory file not found (or not a file): {where!r}")
+        try:
+            if path.suffix == ".parquet":
+                return cls._load_parquet(path)
+            z = _read_npz(path)
+            if not {"t", "x", "u"} <= set(z):
+                raise InputError("not a robodyn trajectory (needs arrays t, x, u)")
+            meta = json.loads(bytes(z["__meta__"]).decode()) if "__meta__" in z else {}
+            if not isinstance(meta, dict) or not isinstance(meta.get("info", {}), dict):
+                raise InputError("its __meta__ entry is not a JSON object with an info dict")
+            sig = {k.split(":", 1)[1]: z[k] for k in z if k.startswith("signal:")}
             return cls(z["t"], z["x"], z["u"], sig, meta.get("info", {}))
+        except ImportError:
+            raise
+        except RobodynError as exc:
+            raise type(exc)(f"trajectory file {where!r}: {exc}") from exc
+        except Exception as exc:  # zip, zlib, EOF, JSON, memory, arrow: all mean "corrupt"
+            raise InputError(f"cannot read trajectory file {where!r}: "
+                             f"{type(exc).__name__}: {exc}") from exc
 
     def _columns(self) -> dict[str, np.ndarray]:
         cols = {"t": self.t}
