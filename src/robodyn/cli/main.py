@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import os
+import re
 import sys
 from collections.abc import Sequence
 
@@ -51,14 +53,43 @@ def _build_parser() -> argparse.ArgumentParser:
     return p
 
 
+NUMBER_OPTIONS = ("--q", "--xyz", "--rpy")
+"""Options whose value is a list of numbers and may start with a minus sign."""
+
+_NUMBERS = re.compile(r"-\.?\d")
+
+
+def _join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--q -0.3,0,0`` → ``--q=-0.3,0,0``: argparse would take ``-0.3,0,0`` for an option."""
+    out = list(argv)
+    for i in range(len(out) - 1, 0, -1):
+        if out[i - 1] in NUMBER_OPTIONS and _NUMBERS.match(out[i]):
+            out[i - 1 : i + 1] = [f"{out[i - 1]}={out[i]}"]
+    return out
+
+
+def _quiet_broken_pipe() -> int:
+    """The reader of our output (``| head``) has gone: stop without a traceback."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # so that the exit-time flush cannot fail again
+    except (OSError, ValueError, AttributeError):
+        pass
+    return 141  # 128 + SIGPIPE, as a shell reports a command killed by a broken pipe
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = _build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
     if args.command is None:
         parser.print_help()
         return 0
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        return _quiet_broken_pipe()
     except RobodynError as exc:
         if args.debug:
             raise

@@ -13,25 +13,37 @@ def _fmt(a) -> str:
     return np.array2string(np.asarray(a), precision=6, suppress_small=True, max_line_width=100)
 
 
+def _numbers(text: str, option: str, n: int) -> np.ndarray:
+    """``n`` numbers from ``text`` ("0 0.5 -0.3" or "0,0.5,-0.3"), else an InputError."""
+    try:
+        x = np.array([float(v) for v in text.replace(",", " ").split()])
+    except ValueError:
+        raise InputError(f"{option} must be {n} numbers separated by spaces or commas, "
+                         f"got {text!r}") from None
+    if x.shape != (n,):
+        raise InputError(f"{option} needs {n} numbers, got {x.size} in {text!r}")
+    return x
+
+
 def _q(model, text: str | None) -> np.ndarray:
     if text is None:
         return model.neutral()
-    try:
-        q = np.array([float(v) for v in text.replace(",", " ").split()])
-    except ValueError:
-        raise InputError(f"--q must be numbers separated by spaces or commas, got {text!r}") \
-            from None
-    if q.shape != (model.nq,):
-        raise InputError(f"--q needs {model.nq} numbers for this model, got {q.size}")
-    return q
+    return _numbers(text, "--q", model.nq)
 
 
 def _frame(model, name: str | None) -> str:
-    if name is not None:
-        return name
-    if "ee" in model.frame_names:
-        return "ee"
-    return model.bodies[-1].name
+    if name is None:
+        return "ee" if "ee" in model.frame_names else model.bodies[-1].name
+    if name not in model.frame_names:
+        ops = [f.name for f in model.frames if f.kind == "op"]
+        rest = [n for n in model.frame_names if n not in ops]
+        import difflib
+
+        close = difflib.get_close_matches(name, model.frame_names, n=3)
+        hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
+        raise InputError(f"unknown frame {name!r}{hint}\n  operational frames: "
+                         f"{', '.join(ops) or '(none)'}\n  bodies and joints: {', '.join(rest)}")
+    return name
 
 
 def _fk(args) -> int:
@@ -68,18 +80,10 @@ def _ik(args) -> int:
 
     model = resolve_model(args.model)
     frame = _frame(model, args.frame)
-    try:
-        xyz = np.array([float(v) for v in args.xyz.replace(",", " ").split()])
-    except ValueError:
-        raise InputError(f"--xyz must be 3 numbers, got {args.xyz!r}") from None
-    if xyz.shape != (3,):
-        raise InputError(f"--xyz must be 3 numbers, got {xyz.size}")
     T = np.eye(4)
-    T[:3, 3] = xyz
+    T[:3, 3] = _numbers(args.xyz, "--xyz", 3)
     if args.rpy:
-        rpy = [float(v) for v in args.rpy.replace(",", " ").split()]
-        if len(rpy) != 3:
-            raise InputError(f"--rpy must be 3 numbers, got {len(rpy)}")
+        rpy = _numbers(args.rpy, "--rpy", 3)
         T[:3, :3] = rd.spatial.euler_to_rotmat(rpy[::-1], "zyx")
     mode = "pose" if args.rpy else "position"
     res = rd.inverse_kinematics(model, frame, T, q0=_q(model, args.q), mode=mode)
@@ -109,12 +113,19 @@ def _trim(args) -> int:
     ac = _aircraft(args.aircraft)
     res = rd.fixedwing.trim(ac, args.airspeed, flight_path_angle=np.radians(args.gamma),
                             turn_radius=args.turn_radius)
-    print(f"trim of {args.aircraft} at {args.airspeed} m/s, γ = {args.gamma}°"
-          + (f", turn radius {args.turn_radius} m" if args.turn_radius else ""))
+    R = args.turn_radius
+    turn = ("straight flight" if R is None else
+            f"turn radius {abs(R):g} m, turning {'right' if R > 0 else 'left'} "
+            f"({'clockwise' if R > 0 else 'counter-clockwise'} seen from above; "
+            "--turn-radius > 0 turns right, < 0 left)")
+    print(f"trim of {args.aircraft} at {args.airspeed} m/s, γ = {args.gamma}°, {turn}")
     print(f"  α = {np.degrees(res.alpha):.4f}°  β = {np.degrees(res.beta):.4f}°  "
           f"φ = {np.degrees(res.phi):.4f}°  θ = {np.degrees(res.theta):.4f}°")
-    for k, v in res.named_inputs.items():
-        print(f"  {k:<10} {v: .6f}")
+    print("  inputs, normalized (throttle 0…1; surfaces −1…1 of their maximum deflection):")
+    defl = np.degrees(res.deflections)
+    for i, (k, v) in enumerate(res.named_inputs.items()):
+        extra = f"   = {defl[i - 1]: .4f}° deflection" if i > 0 else ""
+        print(f"  {k:<10} {v: .6f}{extra}")
     print(f"  residual {res.residual:.1e}")
     return 0
 
@@ -134,8 +145,10 @@ def add_parsers(sub) -> None:
                                  ("jacobian", _jacobian, "geometric Jacobian of a frame at q")):
         p = sub.add_parser(name, help=helptext, description=helptext.capitalize() + ".")
         p.add_argument("model", help="model file (.urdf, .xml) or built-in name, e.g. irb120")
-        p.add_argument("--q", help="joint coordinates, e.g. '0 0.5 -0.3 0 0.2 0' (default neutral)")
-        p.add_argument("--frame", help="frame name (default 'ee' or the last body)")
+        p.add_argument("--q", help="joint coordinates, e.g. '0 0.5 -0.3 0 0.2 0' or "
+                                   "-0.3,0,0,0,0,0 (default neutral)")
+        p.add_argument("--frame", help="frame name (default 'ee' or the last body; "
+                                       "`robodyn info MODEL --frames` lists them)")
         if name == "jacobian":
             p.add_argument("--reference", default="world_aligned",
                            choices=("world_aligned", "world", "local"))
@@ -152,7 +165,8 @@ def add_parsers(sub) -> None:
     p.add_argument("aircraft", help="techpod, aerosonde or an aircraft .toml file")
     p.add_argument("--airspeed", type=float, required=True, help="airspeed [m/s]")
     p.add_argument("--gamma", type=float, default=0.0, help="flight-path angle [deg]")
-    p.add_argument("--turn-radius", type=float, default=None, help="coordinated turn radius [m]")
+    p.add_argument("--turn-radius", type=float, default=None,
+                   help="coordinated turn radius [m]: > 0 turns right, < 0 left")
     p.set_defaults(func=_trim)
     p = sub.add_parser("modes", help="an aircraft's five classical modes",
                        description="Linearize at a level trim and list the modes.")
