@@ -171,13 +171,18 @@ def find_benchmarks_dir(start: Path | None = None) -> Path | None:
     return None
 
 
-def run_bench(only: list[str] | None = None, quick: bool = False,
-              echo=print) -> tuple[list[Row], list[str]]:
-    """Run the chosen groups (all by default); returns (rows, skipped peers)."""
+def _check_groups(only: list[str] | None) -> list[str]:
     names = list(only) if only else list(CASES)
     for n in names:
         if n not in CASES:
             raise InputError(f"unknown benchmark {n!r}; choose one of: {', '.join(CASES)}")
+    return names
+
+
+def run_bench(only: list[str] | None = None, quick: bool = False,
+              echo=print) -> tuple[list[Row], list[str]]:
+    """Run the chosen groups (all by default); returns (rows, skipped peers)."""
+    names = _check_groups(only)
     number, repeat = (20, 5) if quick else (200, 9)
     rows: list[Row] = []
     skipped: list[str] = []
@@ -197,6 +202,7 @@ def _cmd(args: argparse.Namespace) -> int:
         for n, f in CASES.items():
             print(f"{n:<12} {(f.__doc__ or '').strip().splitlines()[0]}")
         return 0
+    _check_groups(args.only)  # before the header: a typo gives only the error
     print(f"load average {os.getloadavg()[0]:.2f} (1 min); process CPU time, median of "
           f"{'5' if args.quick else '9'} interleaved repeats")
     rows, skipped = run_bench(args.only, args.quick)
