@@ -14,9 +14,13 @@ from __future__ import annotations
 
 import importlib
 
-from robodyn import _numba_start, errors, spatial
-from robodyn._version import __version__
-from robodyn.model import (
+from robodyn import _numba_start
+
+_numba_start.install()  # before any kernel is defined: robodyn's cache locator, fast loads
+
+from robodyn import errors, spatial  # noqa: E402
+from robodyn._version import __version__  # noqa: E402
+from robodyn.model import (  # noqa: E402
     Inertia,
     Joint,
     JointType,
@@ -25,8 +29,6 @@ from robodyn.model import (
     difference,
     integrate,
 )
-
-_numba_start.install()  # cached kernels load without numba's compiler start-up
 
 # name -> module that defines it; imported on first attribute access.
 _LAZY_MODULES = {

@@ -80,21 +80,33 @@ class _PatchOnImport(importlib.abc.MetaPathFinder):
 
         def exec_module(module):
             run(module)
-            try:
-                patch(module)
-            except Exception:  # pragma: no cover - never break importing numba
-                pass
+            _patch_all(module)
 
         loader.exec_module = exec_module
         return spec
 
 
+def _patch_all(caching) -> None:
+    """The fast cache load (unless turned off) and robodyn's cache locator."""
+    from robodyn import _numba_cache
+
+    for step in (patch if ENABLED else None, _numba_cache.install):
+        try:
+            if step is not None:
+                step(caching)
+        except Exception:  # pragma: no cover - never break importing numba
+            pass
+
+
 def install() -> None:
-    """Patch now if numba's cache module is imported, else when it is."""
-    if not ENABLED:
-        return
+    """Patch now if numba's cache module is imported, else when it is.
+
+    Besides the fast load, robodyn's kernels get their own cache locator
+    (``robodyn._numba_cache``: one cache for an installed copy and a checkout, stamps
+    that cover every source a kernel embeds).
+    """
     mod = sys.modules.get(_MODULE)
     if mod is not None:
-        patch(mod)
+        _patch_all(mod)
     elif not any(isinstance(f, _PatchOnImport) for f in sys.meta_path):
         sys.meta_path.insert(0, _PatchOnImport())

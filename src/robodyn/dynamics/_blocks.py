@@ -14,9 +14,6 @@ equals the loop of single calls bit for bit. Inputs are copied into (row, lane) 
 and tested in lanes; a block that fails the test is checked state by state as the
 single calls do (the first failing state's code is returned). External wrenches and
 joint wrenches take the per-state kernels.
-
-As with ``_spatial``: numba's cache keys on this file only; after editing ``_spatial``
-delete ``src/robodyn/dynamics/__pycache__/*.nbi`` and ``*.nbc``.
 """
 
 from __future__ import annotations

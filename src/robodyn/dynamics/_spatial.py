@@ -18,10 +18,8 @@ enough; batches allocate their own). Kernels index it, and q, v, outputs, with
 flat offsets: no array views and no helpers taking arrays in the hot loops (each
 costs reference counting), and the helpers here take and return scalars only.
 
-Numba's on-disk cache keys each kernel on its own file only: after editing this file
-(whose inlined helpers end up in the kernels of ``_rnea``, ``_crba`` and ``_aba``),
-delete ``src/robodyn/dynamics/__pycache__/*.nbi`` and ``*.nbc``, or a stale kernel
-is loaded.
+The kernels that embed these helpers are recompiled when this file changes (robodyn's
+cache stamps cover every module a kernel imports: ``robodyn._numba_cache``).
 """
 
 from __future__ import annotations

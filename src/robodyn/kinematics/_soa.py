@@ -16,9 +16,6 @@ the same order, no fast-math, no FMA contraction), so a batch equals the loop of
 calls bit for bit. The results are written out (transposed) per block. Status codes are
 those of the loop of single calls (the worst one): a block with a non-finite q is
 checked configuration by configuration.
-
-numba's cache keys on this file only: after editing ``_core._record`` or ``_sincos``
-delete ``src/robodyn/kinematics/__pycache__/_soa*.nbi`` and ``*.nbc``.
 """
 
 from __future__ import annotations

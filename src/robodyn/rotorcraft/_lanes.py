@@ -16,9 +16,6 @@ turning by more than 1 rad, the lane's state becomes NaN and
 rotor and frame drag have their own loop, so the plain model pays nothing for them. A
 saturated allocation or a non-geometric controller is computed per lane with the
 ``allocation`` and ``_control_kernels`` functions themselves.
-
-numba's cache of this module is not invalidated by edits of ``_kernels``,
-``_control_kernels`` or ``allocation``: delete ``__pycache__/_lanes*.nb[ic]`` after those.
 """
 
 from __future__ import annotations

@@ -34,45 +34,6 @@ from numba import njit, prange
 
 from robodyn.sim.trajectory import Trajectory
 
-
-def _invalidate_stale_cache() -> None:
-    """Drop the compiled loops' numba caches when the kernels they embed have changed.
-
-    Numba keys a cached function by its own source file only; the compiled loops
-    embed the ABA, M⁻¹ and gravity kernels (dynamics/_*.py), the kinematics plan walk and
-    frame bias (kinematics/_core.py), x ⊕ δ (sim/robot.py) and the contact loops' shared
-    helpers (sim/_compiled_contacts.py, used by _compiled_hard), so those files' stamps are
-    checked too.
-    """
-    import os
-    from pathlib import Path
-
-    try:
-        here = Path(__file__).resolve()
-        pkg = here.parent.parent
-        files = [*sorted((pkg / "dynamics").glob("_*.py")), pkg / "kinematics" / "_core.py",
-                 here.parent / "robot.py", here.parent / "_compiled_contacts.py"]
-        stamp = ";".join(f"{f.parent.name}/{f.name}:{f.stat().st_mtime_ns}:{f.stat().st_size}"
-                         for f in files)
-        cache = here.parent / "__pycache__"
-        mark = cache / "_compiled.kernels-stamp"
-        if mark.is_file() and mark.read_text() == stamp:
-            return
-        if cache.is_dir():
-            for pat in ("_compiled.*.nb[ic]", "_compiled_contacts.*.nb[ic]",
-                        "_compiled_hard.*.nb[ic]"):
-                for f in cache.glob(pat):
-                    f.unlink()
-        cache.mkdir(exist_ok=True)
-        tmp = cache / f"_compiled.kernels-stamp.{os.getpid()}"
-        tmp.write_text(stamp)
-        tmp.replace(mark)
-    except OSError:  # a read-only install: numba falls back to its own cache dir
-        pass
-
-
-_invalidate_stale_cache()
-
 try:  # the dynamics core's njit-callable single-state kernels
     from robodyn.dynamics._aba import aba1 as _aba1
     from robodyn.dynamics._entry import cache as _dyn_cache
