@@ -12,6 +12,7 @@ and the signals to plot. ``--out DIR`` writes ``SCENARIO.npz`` (Trajectory.save)
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import math
 import time
 from collections.abc import Callable
@@ -243,6 +244,16 @@ def _serve(res: Result, port: int, speed: float) -> None:  # pragma: no cover - 
         v.close()
 
 
+DEFAULT_VIEW_OUT = "sim"
+"""Where ``--view`` writes its files when ``--out`` is not given (git-ignored here)."""
+
+
+def _require_viser(option: str) -> None:
+    if importlib.util.find_spec("viser") is None:
+        raise InputError(f"{option} needs the 3D viewer (viser): pip install 'robodyn[viz]' "
+                         "(nothing was simulated)")
+
+
 def _cmd(args: argparse.Namespace) -> int:
     if args.list or args.scenario is None:
         if args.scenario is None and not args.list:
@@ -250,9 +261,11 @@ def _cmd(args: argparse.Namespace) -> int:
         for sc in SCENARIOS.values():
             print(f"{sc.name:<16} {sc.title} ({sc.duration:g} s, dt {sc.dt:g} s)")
         return 0
+    if args.view or args.serve is not None:
+        _require_viser("--view" if args.view else "--serve")  # before the simulation runs
     out = Path(args.out) if args.out else None
     if args.view and out is None:
-        out = Path(".")
+        out = Path(DEFAULT_VIEW_OUT)
     res = run_scenario(args.scenario, args.duration, args.dt, out, view=args.view)
     if args.serve is not None:
         _serve(res, args.serve, args.speed)
@@ -274,8 +287,8 @@ def add_parser(sub) -> None:
     p.add_argument("--dt", type=float, metavar="S", help="integration step [s]")
     p.add_argument("--out", metavar="DIR", help="write SCENARIO.npz and SCENARIO.png here")
     p.add_argument("--view", action="store_true",
-                   help="also write SCENARIO.html, a 3D replay that opens offline (needs the "
-                        "viz extra)")
+                   help="also write SCENARIO.html, a 3D replay that opens offline, into --out "
+                        f"(default {DEFAULT_VIEW_OUT}/; needs the viz extra)")
     p.add_argument("--serve", type=int, metavar="PORT", nargs="?", const=8080,
                    help="after the run, replay it in a live viewer at http://127.0.0.1:PORT")
     p.add_argument("--speed", type=float, default=1.0, help="replay speed for --serve")

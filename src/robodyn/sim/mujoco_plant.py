@@ -1,5 +1,8 @@
 """A robot simulated by MuJoCo and driven by robodyn's controllers: an independent plant.
 
+Needs the ``[mjcf]`` extra (``pip install "robodyn[mjcf]"``); ``MujocoPlant.panda()``
+also ``[robots]`` (example-robot-data).
+
 MuJoCo does the physics (its own URDF/MJCF import, its own dynamics and
 integrator, contacts where the file has collision geometry); robodyn only
 computes the control. The controller is any :class:`~robodyn.sim.system.Controller`
@@ -20,7 +23,7 @@ matter; no mesh paths to resolve) and with its fixed links kept as bodies, so
 ``frame_pose`` reads MuJoCo's own kinematics of e.g. the Panda's ``panda_hand_tcp``.
 
 >>> import numpy as np, robodyn as rd
->>> plant = MujocoPlant.panda()                                # needs mujoco
+>>> plant = MujocoPlant.panda()                  # needs robodyn[mjcf] (and [robots])
 >>> q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])
 >>> ctrl = rd.control.dynamic.JointInverseDynamics(plant.model, 100.0, 20.0, q0)
 >>> tr = plant.simulate(ctrl, np.r_[q0 + 0.1, np.zeros(7)], 1.5)   # 1 kHz, MuJoCo at 2 kHz
