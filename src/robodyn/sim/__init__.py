@@ -5,9 +5,13 @@ any :class:`System` (ẋ = f(t, x, u) on a manifold) under a :class:`Controller`
 at its own rate and returns a :class:`Trajectory`; :class:`RobotSystem` turns a
 robot model into a system (ABA, limits, friction, soft or hard contacts);
 :func:`simulate_batch` runs many rollouts at once. See ``docs/sim.md``.
+The scenario modules ``legged`` and ``legged_gait`` load on first attribute access
+(``rd.sim.legged.anymal(...)`` after a plain ``import robodyn``).
 """
 
 from __future__ import annotations
+
+import importlib
 
 from robodyn.sim.batch import simulate_batch
 from robodyn.sim.contacts import HardContacts, Plane, SoftContact
@@ -63,3 +67,15 @@ __all__ = [
     "step",
     "tangent_size",
 ]
+
+_LAZY_SUBMODULES = ("legged", "legged_gait")
+
+
+def __getattr__(name: str):
+    if name in _LAZY_SUBMODULES:
+        return importlib.import_module(f"robodyn.sim.{name}")  # also sets it as an attribute
+    raise AttributeError(f"module 'robodyn.sim' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY_SUBMODULES))

@@ -115,7 +115,7 @@ def anymal(motion: str = "circle", duration: float = 3.0, *, rate: float = 400.0
     T0 = frame_pose(m, q0, "base")
     feet0 = {f: frame_pose(m, q0, f)[:3, 3] for f in ANYMAL_FEET}
     base = FramePoseTask("base", T0, kp=[400.0] * 3 + [300.0] * 3, kd=[40.0] * 3 + [35.0] * 3)
-    posture = PostureTask(q0, joints=m.joint_names[1:], kp=50.0, kd=10.0)
+    posture = PostureTask(q0, joints=m.joint_names, kp=50.0, kd=10.0)  # all 12 joints
     swing = PositionTask("RH_FOOT", feet0["RH_FOOT"], kp=400.0, kd=40.0)
     contacts = [Contact(f, mu=mu) for f in ANYMAL_FEET]
     hard = [EquationsOfMotion(), ContactConstraint(kd=10.0), FrictionCones(), TorqueLimits()]
