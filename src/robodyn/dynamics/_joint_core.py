@@ -1,0 +1,78 @@
+"""Thin Python entry to the joint-agnostic kernels (staging: not yet the public API).
+
+:class:`JointCore` packs a :class:`~robodyn.model.joints.JointTree` (or a robodyn Model)
+once, owns the per-state workspace, and calls the kernels of
+:mod:`robodyn.kinematics._kernels` and :mod:`robodyn.dynamics._kernels` on one state,
+turning their status into robodyn errors. It validates nothing else: it is the layer the
+public functions will call after their own input checks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robodyn.dynamics import _kernels as D
+from robodyn.kinematics import _kernels as K
+from robodyn.model.joints import JointTree, check_status, from_model, layout
+
+__all__ = ["JointCore"]
+
+
+class JointCore:
+    """Packed model (mi, mf), workspace ws and frame specs of one tree."""
+
+    def __init__(self, tree):
+        if not isinstance(tree, JointTree):
+            tree = from_model(tree)
+        self.tree = tree
+        self.mi, self.mf = tree.pack()
+        self.ws = layout.workspace(self.mi.shape[0])
+        self.nq, self.nv = tree.nq, tree.nv
+        self._fs: dict = {}
+
+    def spec(self, frame) -> np.ndarray:
+        s = self._fs.get(frame)
+        if s is None:
+            s = self._fs[frame] = self.tree.frame_spec(frame)
+        return s
+
+    def frame_pose(self, q, frame, out=None) -> np.ndarray:
+        """world_T_frame (4, 4)."""
+        out = np.empty((4, 4)) if out is None else out
+        check_status(K.frame_pose(self.mi, self.mf, self.ws, self.spec(frame), q, out), self.mi)
+        return out
+
+    def frame_jacobian(self, q, frame, out=None) -> np.ndarray:
+        """[J_P; J_R] (6, nv), world-aligned, at the frame origin."""
+        out = np.empty((6, self.nv)) if out is None else out
+        check_status(K.frame_jacobian(self.mi, self.mf, self.ws, self.spec(frame), q, out),
+                     self.mi)
+        return out
+
+    def body_poses(self, q) -> np.ndarray:
+        """world_T_body (nb, 4, 4) of every body."""
+        check_status(K.forward_kinematics(self.mi, self.mf, self.ws, q), self.mi)
+        nb = self.mi.shape[0] - 1
+        T = np.zeros((nb, 4, 4))
+        T[:, :3, :3] = self.ws[1:, layout.W_RW:layout.W_RW + 9].reshape(nb, 3, 3)
+        T[:, :3, 3] = self.ws[1:, layout.W_PW:layout.W_PW + 3]
+        T[:, 3, 3] = 1.0
+        return T
+
+    def rnea(self, q, v, a, out=None) -> np.ndarray:
+        """τ (nv,), armature and damping included."""
+        out = np.empty(self.nv) if out is None else out
+        check_status(D.rnea(self.mi, self.mf, self.ws, q, v, a, out), self.mi)
+        return out
+
+    def crba(self, q, out=None) -> np.ndarray:
+        """M(q) (nv, nv), armature included."""
+        out = np.empty((self.nv, self.nv)) if out is None else out
+        check_status(D.crba(self.mi, self.mf, self.ws, q, out), self.mi)
+        return out
+
+    def aba(self, q, v, tau, out=None) -> np.ndarray:
+        """q̈ (nv,) = M⁻¹ (τ − b − g), armature and damping included."""
+        out = np.empty(self.nv) if out is None else out
+        check_status(D.aba(self.mi, self.mf, self.ws, q, v, tau, out), self.mi)
+        return out

@@ -1,0 +1,96 @@
+"""The named model layout every joint-agnostic kernel reads (one place, no literal offsets).
+
+A model is packed once into two 2-D arrays with one row per body (topological order,
+a parent before its children), row 0 being the world (MuJoCo's body 0: parent of every
+root, at rest, accelerating with -g so that gravity enters as a base acceleration);
+kernels index them with the column constants below, which numba freezes at compile time:
+
+- ``mi`` (nb + 1, NI) int64: ``I_KIND`` (a ``K_*`` joint kind), ``I_PARENT`` (the
+  parent's row, 0 for roots, -1 for the world row), ``I_IQ``/``I_IV`` (first q / v index),
+  ``I_NQ``/``I_NV``, and ``I_MIMIC`` (the driving row of a mimic joint, -1 if none;
+  reserved for mimic joints: q_j = a q_i + b with ``F_MIMIC_A``/``F_MIMIC_B``, nv = 0).
+- ``mf`` (nb + 1, NF) float64: the placement E = C_λJ (row-major) and t = λ_r_λJ of the
+  joint frame in the parent at q = 0, the joint parameters (``F_AX1``, ``F_AX2`` unit
+  axes in the joint frame, ``F_PITCH`` [m/rad]), the body inertia about its origin
+  (m, h = m B_r_BS, Θ_O = Θ_S + m [c]×ᵀ[c]× as xx, yy, zz, xy, xz, yz) and the per-dof
+  armature and viscous damping (``F_ARM``, ``F_DAMP``, up to ``MAX_NV`` dofs). The world
+  row holds gravity at ``F_GRAVITY``.
+
+A workspace ``ws`` (nb + 1, NW) float64, one row per body, holds what a kernel computes per
+state: the joint transform X_λi as (C = C_λi, p = λ_r_λi) at ``W_C``/``W_P``, the motion
+subspace S_i (up to 6 columns of 6, (linear, angular), body coordinates) at ``W_S``, the
+velocity-product bias c_J at ``W_CJ``, twists, accelerations, forces, world poses and
+the ABA / CRBA quantities. Spatial vectors are (linear, angular) in body coordinates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# -- joint kinds (the first four equal robodyn.model.JointType's values) ---------------------
+K_FIXED = 0
+K_REVOLUTE = 1  # about F_AX1 (continuous = revolute without limits)
+K_PRISMATIC = 2  # along F_AX1
+K_FREE = 3  # q = (I_r_IB, ξ_IB (w, x, y, z)), u = (I_v_B, B_ω_IB)
+K_SPHERICAL = 4  # q = ξ (w, x, y, z), u = B_ω (child-frame angular velocity)
+K_PLANAR = 5  # q = (x, y, θ) in the joint frame's xy-plane, u = q̇
+K_TRANSLATION = 6  # q = J_r (3), u = q̇
+K_UNIVERSAL = 7  # C_J = Rot(F_AX1, q0) Rot(F_AX2, q1)
+K_HELICAL = 8  # Rot(F_AX1, θ) and translation F_PITCH θ along F_AX1
+N_KINDS = 9
+
+KIND_NAMES = ("fixed", "revolute", "prismatic", "free", "spherical", "planar", "translation",
+              "universal", "helical")
+#: (nq, nv) of each kind
+KIND_NQ = (0, 1, 1, 7, 4, 3, 3, 2, 1)
+KIND_NV = (0, 1, 1, 6, 3, 3, 3, 2, 1)
+MAX_NV = 6
+
+# -- mi columns --------------------------------------------------------------------------------
+I_KIND, I_PARENT, I_IQ, I_IV, I_NQ, I_NV, I_MIMIC = range(7)
+NI = 7
+
+# -- mf columns --------------------------------------------------------------------------------
+F_E = 0  # 9: C_λJ row-major
+F_T = 9  # 3: λ_r_λJ
+F_AX1 = 12  # 3
+F_AX2 = 15  # 3
+F_PITCH = 18
+F_MASS = 19
+F_H = 20  # 3: h = m c
+F_THO = 23  # 6: Θ_O xx, yy, zz, xy, xz, yz
+F_ARM = 29  # MAX_NV
+F_DAMP = F_ARM + MAX_NV  # MAX_NV
+F_MIMIC_A = F_DAMP + MAX_NV
+F_MIMIC_B = F_MIMIC_A + 1
+F_GRAVITY = F_AX1  # 3, world row only
+NF = F_MIMIC_B + 1
+
+# -- ws columns (per body) ---------------------------------------------------------------------
+W_C = 0  # 9: C_λi row-major
+W_P = 9  # 3: λ_r_λi
+W_V = 12  # 6: twist v_i
+W_A = 18  # 6: acceleration a_i
+W_F = 24  # 6: force f_i
+W_CJ = 30  # 6: c_J
+W_S = 36  # 36: S columns, dof k at W_S + 6 k
+W_RW = 72  # 9: C_Ii
+W_PW = 81  # 3: I_r_Ii
+W_IA = 84  # 36: articulated (ABA) or composite (CRBA) inertia, 6 × 6 row-major
+W_PA = 120  # 6: bias force p_A
+W_U = 126  # 36: U = I_A S, dof k at W_U + 6 k
+W_DI = 162  # 36: D⁻¹ (nv × nv, row-major with stride MAX_NV)
+W_UU = 198  # 6: u = τ − Sᵀ p_A
+W_VJ = 204  # 6: S q̇
+W_TMP = 210  # 36: scratch
+NW = 246
+
+# -- status codes ------------------------------------------------------------------------------
+OK, BAD_KIND, BAD_QUAT, NOT_PD = 0, 1, 2, 3
+
+
+def workspace(nrows: int) -> np.ndarray:
+    """A fresh per-state workspace (nrows = nb + 1, NW), the world row at rest."""
+    ws = np.zeros((nrows, NW))
+    ws[0, W_RW] = ws[0, W_RW + 4] = ws[0, W_RW + 8] = 1.0
+    return ws
