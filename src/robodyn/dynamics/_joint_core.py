@@ -10,12 +10,37 @@ public functions will call after their own input checks.
 from __future__ import annotations
 
 import numpy as np
+from numba import types
 
 from robodyn.dynamics import _kernels as D
 from robodyn.kinematics import _kernels as K
 from robodyn.model.joints import JointTree, check_status, from_model, layout
 
-__all__ = ["JointCore"]
+__all__ = ["JointCore", "entry_points"]
+
+_I2, _F2 = types.int64[:, ::1], types.float64[:, ::1]  # mi; mf and ws
+_F1, _A1, _A2 = types.float64[::1], types.Array(types.float64, 1, "A"), \
+    types.Array(types.float64, 2, "A")
+SIGNATURES = {
+    "frame_pose": (K.frame_pose, (_I2, _F2, _F2, _F1, _A1, _A2)),
+    "frame_jacobian": (K.frame_jacobian, (_I2, _F2, _F2, _F1, _A1, _A2)),
+    "forward_kinematics": (K.forward_kinematics, (_I2, _F2, _F2, _A1)),
+    "rnea": (D.rnea, (_I2, _F2, _F2, _A1, _A1, _A1, _A1)),
+    "crba": (D.crba, (_I2, _F2, _F2, _A1, _A2)),
+    "aba": (D.aba, (_I2, _F2, _F2, _A1, _A1, _A1, _A1)),
+}
+_ENTRY: dict = {}
+
+
+def entry_points() -> dict:
+    """The compiled entry points of the single-state kernels (compiled or loaded from the
+    cache on first use for one signature each: C-contiguous model arrays, any-layout
+    state arrays). Calling an entry point skips numba's per-call type dispatch."""
+    if not _ENTRY:
+        for name, (disp, sig) in SIGNATURES.items():
+            disp.compile(sig)
+            _ENTRY[name] = disp.overloads[sig].entry_point
+    return _ENTRY
 
 
 class JointCore:
@@ -29,6 +54,10 @@ class JointCore:
         self.ws = layout.workspace(self.mi.shape[0])
         self.nq, self.nv = tree.nq, tree.nv
         self._fs: dict = {}
+        e = entry_points()
+        self._pose, self._jac, self._fk = e["frame_pose"], e["frame_jacobian"], \
+            e["forward_kinematics"]
+        self._rnea, self._crba, self._aba = e["rnea"], e["crba"], e["aba"]
 
     def spec(self, frame) -> np.ndarray:
         s = self._fs.get(frame)
@@ -39,19 +68,19 @@ class JointCore:
     def frame_pose(self, q, frame, out=None) -> np.ndarray:
         """world_T_frame (4, 4)."""
         out = np.empty((4, 4)) if out is None else out
-        check_status(K.frame_pose(self.mi, self.mf, self.ws, self.spec(frame), q, out), self.mi)
+        check_status(self._pose(self.mi, self.mf, self.ws, self.spec(frame), q, out), self.mi)
         return out
 
     def frame_jacobian(self, q, frame, out=None) -> np.ndarray:
         """[J_P; J_R] (6, nv), world-aligned, at the frame origin."""
         out = np.empty((6, self.nv)) if out is None else out
-        check_status(K.frame_jacobian(self.mi, self.mf, self.ws, self.spec(frame), q, out),
+        check_status(self._jac(self.mi, self.mf, self.ws, self.spec(frame), q, out),
                      self.mi)
         return out
 
     def body_poses(self, q) -> np.ndarray:
         """world_T_body (nb, 4, 4) of every body."""
-        check_status(K.forward_kinematics(self.mi, self.mf, self.ws, q), self.mi)
+        check_status(self._fk(self.mi, self.mf, self.ws, q), self.mi)
         nb = self.mi.shape[0] - 1
         T = np.zeros((nb, 4, 4))
         T[:, :3, :3] = self.ws[1:, layout.W_RW:layout.W_RW + 9].reshape(nb, 3, 3)
@@ -62,17 +91,17 @@ class JointCore:
     def rnea(self, q, v, a, out=None) -> np.ndarray:
         """τ (nv,), armature and damping included."""
         out = np.empty(self.nv) if out is None else out
-        check_status(D.rnea(self.mi, self.mf, self.ws, q, v, a, out), self.mi)
+        check_status(self._rnea(self.mi, self.mf, self.ws, q, v, a, out), self.mi)
         return out
 
     def crba(self, q, out=None) -> np.ndarray:
         """M(q) (nv, nv), armature included."""
         out = np.empty((self.nv, self.nv)) if out is None else out
-        check_status(D.crba(self.mi, self.mf, self.ws, q, out), self.mi)
+        check_status(self._crba(self.mi, self.mf, self.ws, q, out), self.mi)
         return out
 
     def aba(self, q, v, tau, out=None) -> np.ndarray:
         """q̈ (nv,) = M⁻¹ (τ − b − g), armature and damping included."""
         out = np.empty(self.nv) if out is None else out
-        check_status(D.aba(self.mi, self.mf, self.ws, q, v, tau, out), self.mi)
+        check_status(self._aba(self.mi, self.mf, self.ws, q, v, tau, out), self.mi)
         return out
