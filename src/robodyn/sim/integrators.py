@@ -23,7 +23,10 @@ stage state on the manifold through ``system.integrate`` (x ⊕ δ):
   interval (e.g. ``"scipy:Radau"`` for stiff vector-space systems).
 
 Adaptive methods keep their own sub-steps inside [t, t + h] and accept when
-the RMS of e / (atol + rtol |x|) is at most 1.
+the RMS of e / (atol + rtol |x|) is at most 1, and give up (SimulationError)
+after ``max_substeps`` sub-steps in one interval. Their ``divergence_bound``
+(simulate's, unless set) is checked after every accepted sub-step, so a
+diverging run stops at once instead of shrinking its steps towards underflow.
 
 >>> import numpy as np
 >>> class Decay:
@@ -37,6 +40,7 @@ True
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -54,6 +58,7 @@ __all__ = [
     "Integrator",
     "ScipyIVP",
     "SemiImplicitEuler",
+    "bind_bounded",
     "get_integrator",
     "step",
 ]
@@ -181,8 +186,9 @@ class _AdaptiveBase(Integrator):
     rtol: float = 1e-6
     atol: float = 1e-9
     h0: float | None = None  # first trial sub-step (default: the whole interval)
-    max_substeps: int = 100_000
+    max_substeps: int = 10_000  # per interval [t, t + h]; more raises SimulationError
     adaptive: bool = True
+    divergence_bound: float | None = None  # max |x| of an accepted sub-step (None: no check)
 
     def __post_init__(self):
         if not (self.rtol > 0 and self.atol > 0):
@@ -191,6 +197,7 @@ class _AdaptiveBase(Integrator):
     def _drive(self, attempt, order: int) -> Stepper:
         """Sub-step [t, t + h] with attempt(t, x, u, hs) -> (x_new, err_norm)."""
         state = {"h": self.h0}
+        bound2 = math.inf if self.divergence_bound is None else float(self.divergence_bound) ** 2
 
         def stepper(t, x, u, h):
             t_end = t + h
@@ -203,6 +210,11 @@ class _AdaptiveBase(Integrator):
                 n += 1
                 if err <= 1.0:  # False for NaN
                     self._count("accepted")
+                    if not float(np.vdot(x_new, x_new)) <= bound2:
+                        raise SimulationError(
+                            f"{self.name}: the state diverged inside the step, at t = "
+                            f"{t + ht:.6g} (max |x| = {float(np.max(np.abs(x_new))):.3g} > "
+                            f"divergence bound {self.divergence_bound:.3g})")
                     t, x = t + ht, x_new
                     h_next = ht * (5.0 if err == 0.0 else min(5.0, 0.9 * err ** (-1.0 / order)))
                     if last:
@@ -214,9 +226,11 @@ class _AdaptiveBase(Integrator):
                     hs = ht * (max(0.2, 0.9 * err ** (-1.0 / order)) if math.isfinite(err)
                                else 0.2)
                 if n > self.max_substeps or hs < 1e-14 * max(1.0, abs(t)):
-                    raise SimulationError(f"{self.name}: step size underflow at t = {t:.6g} "
-                                          f"(h = {hs:.3g}); the system may be stiff — try "
-                                          "'scipy:Radau' or looser tolerances")
+                    why = (f"more than max_substeps = {self.max_substeps} sub-steps in one "
+                           "interval" if n > self.max_substeps else "step size underflow")
+                    raise SimulationError(f"{self.name}: {why} at t = {t:.6g} (h = {hs:.3g}); "
+                                          "the system may be stiff or diverging — try "
+                                          "'scipy:Radau', looser tolerances or a smaller dt")
 
         return stepper
 
@@ -303,6 +317,10 @@ class AdaptiveRK4(_AdaptiveBase):
         return self._drive(attempt, 5)
 
 
+class _TooManySteps(Exception):
+    """Raised inside solve_ivp's right-hand side when an interval exceeds its budget."""
+
+
 @dataclass
 class ScipyIVP(Integrator):
     """:func:`scipy.integrate.solve_ivp` over each interval (vector-space states)."""
@@ -312,6 +330,8 @@ class ScipyIVP(Integrator):
     rtol: float = 1e-6
     atol: float = 1e-9
     adaptive: bool = True
+    divergence_bound: float | None = None  # max |x| inside a step (None: no check)
+    max_substeps: int = 10_000  # solver steps per interval; more raises SimulationError
 
     def bind(self, system: System) -> Stepper:
         from scipy.integrate import solve_ivp
@@ -321,13 +341,42 @@ class ScipyIVP(Integrator):
                              f"{type(system).__name__} has a manifold state: use 'rk4-adaptive'")
         f = system.f
         shape = None
+        bound2 = math.inf if self.divergence_bound is None else float(self.divergence_bound) ** 2
+        budget = 8 * self.max_substeps  # right-hand-side calls per interval
+        calls = 0
+
+        def diverged(tt, y):  # a terminal event: |x|² crosses the bound (continuous in y)
+            s = float(np.dot(y, y))
+            return 1.0 - min(s / bound2, 2.0) if s == s else -1.0
+
+        diverged.terminal = True
+
+        def rhs(tt, y):
+            nonlocal calls
+            calls += 1
+            if calls > budget:
+                raise _TooManySteps
+            return f(tt, y.reshape(shape), u_held).reshape(-1)
+
+        u_held = None
 
         def stepper(t, x, u, h):
-            nonlocal shape
-            shape = x.shape
-            sol = solve_ivp(lambda tt, y: f(tt, y.reshape(shape), u).reshape(-1), (t, t + h),
-                            x.reshape(-1), method=self.method, rtol=self.rtol, atol=self.atol)
+            nonlocal shape, calls, u_held
+            shape, calls, u_held = x.shape, 0, u
+            try:
+                sol = solve_ivp(rhs, (t, t + h), x.reshape(-1), method=self.method,
+                                rtol=self.rtol, atol=self.atol, events=diverged)
+            except _TooManySteps:
+                self._count("nfev", calls)
+                raise SimulationError(
+                    f"solve_ivp ({self.method}): more than {budget} evaluations (max_substeps "
+                    f"= {self.max_substeps}) in the interval from t = {t:.6g}; the system may "
+                    "be stiff or diverging — try 'scipy:Radau' or a smaller dt") from None
             self._count("nfev", int(sol.nfev))
+            if sol.status == 1:
+                raise SimulationError(f"solve_ivp ({self.method}): the state diverged inside "
+                                      f"the step, at t = {sol.t[-1]:.6g} (max |x| beyond the "
+                                      f"divergence bound {self.divergence_bound:.3g})")
             if not sol.success:
                 raise SimulationError(f"solve_ivp ({self.method}) failed at t = {t:.6g}: "
                                       f"{sol.message}")
@@ -372,6 +421,14 @@ def get_integrator(spec: str | Integrator = "rk4", system: System | None = None,
         raise InputError(f"unknown integrator {spec!r}; choose one of "
                          f"{sorted({*_NAMES, 'adaptive', 'scipy', 'scipy:<method>'})}")
     return _NAMES[key](**options)
+
+
+def bind_bounded(integ: Integrator, system: System, bound: float) -> Stepper:
+    """``integ.bind(system)``; an adaptive integrator without a ``divergence_bound`` of its
+    own gets ``bound`` (a copy that shares ``integ.stats``), so it checks every sub-step."""
+    if getattr(integ, "divergence_bound", False) is None:
+        integ = dataclasses.replace(integ, divergence_bound=float(bound))
+    return integ.bind(system)
 
 
 def step(system: System, t: float, x, u, h: float, integrator: str | Integrator = "rk4",

@@ -32,12 +32,13 @@ from collections.abc import Callable
 import numpy as np
 
 from robodyn.errors import InputError, RobodynError, ShapeError, SimulationError
-from robodyn.sim.integrators import Integrator, get_integrator
+from robodyn.sim.integrators import Integrator, bind_bounded, get_integrator
 from robodyn.sim.system import System, is_manifold, tangent_size
 from robodyn.sim.trajectory import Trajectory
 
 __all__ = ["Sensor", "simulate"]
 
+MAX_LOG_BYTES = 16 << 30  # a log larger than this is refused before it is allocated
 PROGRESS_MIN_STEPS = 20_000  # progress=None shows a bar on a TTY from this many steps on
 
 
@@ -100,12 +101,20 @@ class Sensor:
         return y + self.rng.normal(size=np.shape(y)) * self.noise_std
 
 
+MAX_STEPS = 1 << 40  # more steps than any run can take: t_final / dt is surely a mistake
+
+
 def _grid(t0: float, t_final: float, dt: float) -> int:
     if not (dt > 0 and math.isfinite(dt)):
         raise InputError(f"dt must be positive and finite, got {dt!r}")
+    if not (math.isfinite(t0) and math.isfinite(t_final)):
+        raise InputError(f"t0 and t_final must be finite, got t0 = {t0}, t_final = {t_final}")
     span = t_final - t0
     if not span >= 0:
         raise InputError(f"t_final must be ≥ t0, got t0 = {t0}, t_final = {t_final}")
+    if span / dt > MAX_STEPS:
+        raise InputError(f"(t_final − t0) / dt = {span / dt:.3g} steps is more than "
+                         f"{MAX_STEPS:.3g}; check t_final = {t_final} and dt = {dt}")
     n = round(span / dt)
     if abs(n * dt - span) > 1e-9 * max(1.0, abs(span)):
         raise InputError(f"t_final − t0 = {span} is not a multiple of dt = {dt}")
@@ -203,6 +212,11 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
     log_every = int(log_every)
     if log_every < 1:
         raise InputError(f"log_every must be ≥ 1, got {log_every}")
+    log_bytes = 8 * (n // log_every + 2) * (1 + x.size + x.size // max(nx, 1) * nu)
+    if log_bytes > MAX_LOG_BYTES:
+        raise InputError(f"the log of {n} steps (t_final = {t_final}, dt = {dt}, log_every = "
+                         f"{log_every}) would take {log_bytes / 2**30:.3g} GiB, more than "
+                         f"{MAX_LOG_BYTES / 2**30:.3g} GiB: raise log_every or shorten the run")
     if engine not in ("auto", "python", "compiled"):
         raise InputError(f"engine must be 'auto', 'python' or 'compiled', got {engine!r}")
     if engine != "python" and not integrator_options:
@@ -231,7 +245,7 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
                                                     " (and the dynamics core's aba1 kernel)"))
     integ = get_integrator(integrator, system, **(integrator_options or {}))
     integ.stats = {}
-    stepper = integ.bind(system)
+    stepper = bind_bounded(integ, system, divergence_bound)
     if hasattr(system, "reset"):
         system.reset()
     jump = getattr(system, "discrete_update", None)
@@ -287,7 +301,12 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
         nonlocal ctrl_sig, ncalls
         y = sensor(tc, xc) if sensor is not None else xc
         try:
-            uc = np.asarray(controller(tc, y), dtype=float).reshape(*bshape, nu)
+            raw = controller(tc, y)
+        except Exception as exc:
+            raise _diverged(f"the controller raised {type(exc).__name__} at t = {tc:.6g} s: "
+                            f"{exc}", tc, xc, xc, T, X, U, sig, j) from exc
+        try:
+            uc = np.asarray(raw, dtype=float).reshape(*bshape, nu)
         except ValueError as exc:
             raise InputError(f"the controller returned an input of the wrong shape at "
                              f"t = {tc:.6g} (nu = {nu}): {exc}") from exc
@@ -328,7 +347,7 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
                 if jump is not None:
                     x = jump(t_end, x, uk)
             except (RobodynError, FloatingPointError, np.linalg.LinAlgError) as exc:
-                if isinstance(exc, SimulationError):
+                if isinstance(exc, SimulationError) and exc.trajectory is not None:
                     raise
                 raise _diverged(f"the step from t = {t:.6g} s failed ({exc})", t, x_prev,
                                 x_prev, T, X, U, sig, j) from exc
