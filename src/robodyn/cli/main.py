@@ -16,6 +16,7 @@ EPILOG = """examples:
   robodyn tour --list               list the chapters
   robodyn tour --chapter spatial    run one chapter
   robodyn tour --quick --out out/   shorter runs, plots into out/
+  robodyn warmup                    compile the tour's kernels once, in parallel
   robodyn info irb120               the tree, joints and masses of a built-in robot
   robodyn info robot.urdf --frames  the same for a URDF or MJCF file
   robodyn fk irb120 --q "0 0.5 -0.3 0 0.2 0"
@@ -43,9 +44,10 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--debug", action="store_true", help="show full tracebacks on errors")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
 
-    from robodyn.cli import bench, info, simulate, tools, tour
+    from robodyn.cli import bench, info, simulate, tools, tour, warmup
 
     tour.add_parser(sub)
+    warmup.add_parser(sub)
     info.add_parser(sub)
     tools.add_parsers(sub)
     simulate.add_parser(sub)

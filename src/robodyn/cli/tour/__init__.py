@@ -98,6 +98,12 @@ def _cmd(args: argparse.Namespace) -> int:
         for ch in CHAPTERS:
             print(f"{ch.name:<12} {ch.title}")
         return 0
+    for name in args.chapter or ():
+        _find(name)
+    if not args.no_warmup:
+        from robodyn.cli.warmup import announce
+
+        announce(args.chapter)  # compile first, in parallel: timings exclude compilation
     run_tour(args.chapter, Path(args.out), quick=args.quick)
     return 0
 
@@ -112,4 +118,6 @@ def add_parser(sub) -> None:
     p.add_argument("--list", action="store_true", help="list the chapters and exit")
     p.add_argument("--out", default="robodyn-tour", help="output folder (default: robodyn-tour)")
     p.add_argument("--quick", action="store_true", help="shorter simulations")
+    p.add_argument("--no-warmup", action="store_true",
+                   help="do not compile the kernels first in parallel (they compile on first use)")
     p.set_defaults(func=_cmd)
