@@ -54,19 +54,105 @@ def test_aileron_sign_convention():
     assert M[0] == pytest.approx(qS * 2.59 * 0.0285 * 2 * math.radians(20), rel=1e-12)
 
 
-def test_stability_axes_rotate_moments_and_rates():
-    """At α ≠ 0 a pure stability-axis roll rate gives only the p̂ terms of c_l and c_n."""
+def _exercise_forces_moments(v_air, omega, u, rho=1.225):
+    """Exercise 5's F_A + thrust and M_A in body axes, written out from the course notes
+    (shared/course/exercises.md), without robodyn's aerodynamics."""
+    S, b, c, Vref, dmax = 0.47, 2.59, 0.180, 14.0, np.radians(20.0)
+    ur, vr, wr = v_air
+    p, q, r = omega
+    V = np.sqrt(ur**2 + vr**2 + wr**2)
+    alpha, beta = np.arctan2(wr, ur), np.arcsin(vr / V)
+    ph, qh, rh = p * b / (2 * Vref), q * c / (2 * Vref), r * b / (2 * Vref)  # body rates
+    da, de, dr = u[1] * dmax, u[2] * dmax, u[3] * dmax
+    cD, cY, cL, cl, cm, cn = _exercise_coefficients(alpha, beta, ph, qh, rh, da, de, dr)
+    qbar_S = 0.5 * rho * V**2 * S
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    H_S2B = np.array([[ca, 0.0, -sa], [0.0, 1.0, 0.0], [sa, 0.0, ca]])
+    F = qbar_S * H_S2B @ np.array([-cD, cY, -cL]) + np.array([14.721734 * u[0], 0.0, 0.0])
+    M = qbar_S * np.array([b * cl, c * cm, b * cn])  # body axes, no rotation
+    return F, M, (V, alpha, beta)
+
+
+def _random_flight(rng, any_direction=False):
+    if any_direction:  # air from any direction, α over the full circle
+        v = rng.normal(0.0, 10.0, 3)
+    else:
+        V, a, b = rng.uniform(8.0, 25.0), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)
+        v = V * np.array([np.cos(a) * np.cos(b), np.sin(b), np.sin(a) * np.cos(b)])
+    omega = rng.uniform(-2.0, 2.0, 3)
+    u = np.r_[rng.uniform(0.0, 1.0), rng.uniform(-1.0, 1.0, 3)]
+    return v, omega, u
+
+
+@pytest.mark.parametrize("any_direction", [False, True], ids=["flight", "any-direction"])
+def test_techpod_forces_and_moments_are_exercise_5(any_direction):
+    """techpod() is exercise 5's model: forces from stability axes through H_S2B, moment
+    coefficients in body axes, p̂ q̂ r̂ from the body rates over 14 m/s (1e-12)."""
     ac = fw.techpod()
+    rng = np.random.default_rng(5 + any_direction)
+    for _ in range(200):
+        v, omega, u = _random_flight(rng, any_direction)
+        F, M, (V, a, b) = fw.aero_forces(ac, v, omega, u, 1.225)
+        F_ex, M_ex, (V_ex, a_ex, b_ex) = _exercise_forces_moments(v, omega, u)
+        np.testing.assert_allclose(F, F_ex, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(M, M_ex, rtol=1e-12, atol=1e-12)
+        assert (V, a, b) == pytest.approx((V_ex, a_ex, b_ex), rel=1e-14, abs=1e-15)
+
+
+def test_techpod_dynamics_python_and_compiled_are_exercise_5():
+    """The whole ẋ, Python reference and compiled kernel, against the exercise's model with
+    the rigid-body equations written out (no wind: body velocity = air velocity)."""
+    from robodyn.fixedwing._kernels import f_euler, pack
+
+    ac = fw.techpod()
+    P, AP, TP = pack(ac)
+    J = np.diag([0.1512 * 1.1, 0.2785 * 1.4, 0.3745 * 1.4])
+    rng = np.random.default_rng(7)
+    out, co = np.empty(12), np.empty(6)
+    for _ in range(100):
+        v, omega, u = _random_flight(rng)
+        phi, th, psi = rng.uniform(-0.5, 0.5, 3)
+        x = np.r_[v, omega, phi, th, psi, rng.normal(0, 50, 2), -100.0]
+        F, M, _ = _exercise_forces_moments(v, omega, u)
+        C = fw.eom.rotation_ned_body(phi, th, psi)
+        vdot = F / 2.65 + C.T @ [0.0, 0.0, 9.81] - np.cross(omega, v)
+        wdot = np.linalg.solve(J, M - np.cross(omega, J @ omega))
+        f_euler(P, AP, TP, x, u, np.zeros(3), out, co)
+        for got in (fw.dynamics(ac, x, u), out):
+            np.testing.assert_allclose(got[0:3], vdot, rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(got[3:6], wdot, rtol=1e-12, atol=1e-12)
+
+
+def test_body_axis_moments_and_rates():
+    """At α ≠ 0 a pure body roll rate gives the p̂ terms of c_l and c_n, unrotated."""
+    ac = fw.techpod()
+    a, p = 0.1, 0.5
+    _, M, _ = fw.aero_forces(ac, [13 * math.cos(a), 0, 13 * math.sin(a)], [p, 0.0, 0.0],
+                             [0, 0, 0, 0], 1.225)
+    qSb = 0.5 * 1.225 * 169 * 0.47 * 2.59
+    ph = 2.59 * p / (2 * 14.0)
+    assert M[0] == pytest.approx(qSb * -0.164692 * ph, rel=1e-12)
+    assert M[2] == pytest.approx(qSb * -0.083853 * ph, rel=1e-12)
+
+
+def test_stability_axis_variant_rotates_moments_and_rates():
+    """moment_axes="stability": at α ≠ 0 a pure stability-axis roll rate gives only the p̂
+    terms of c_l and c_n, rotated to body axes; the forces are the exercise's."""
+    ac = fw.techpod(moment_axes="stability")
     a = 0.1
     ps = 0.5
     omega = np.array([ps * math.cos(a), 0.0, ps * math.sin(a)])  # p_s = 0.5, r_s = 0
-    _, M, _ = fw.aero_forces(ac, [13 * math.cos(a), 0, 13 * math.sin(a)], omega,
-                             [0, 0, 0, 0], 1.225)
+    v = [13 * math.cos(a), 0, 13 * math.sin(a)]
+    F, M, _ = fw.aero_forces(ac, v, omega, [0, 0, 0, 0], 1.225)
     qSb = 0.5 * 1.225 * 169 * 0.47 * 2.59
     ph = 2.59 * ps / (2 * 14.0)
     ls, ns = qSb * -0.164692 * ph, qSb * -0.083853 * ph
     assert M[0] == pytest.approx(math.cos(a) * ls - math.sin(a) * ns, rel=1e-12)
     assert M[2] == pytest.approx(math.sin(a) * ls + math.cos(a) * ns, rel=1e-12)
+    np.testing.assert_allclose(F, _exercise_forces_moments(v, omega, [0, 0, 0, 0])[0],
+                               rtol=1e-12, atol=1e-12)
+    with pytest.raises(InputError, match="moment_axes"):
+        fw.techpod(moment_axes="wind")
 
 
 def test_beard_plugin_equals_coefficient_model_with_options():
@@ -122,7 +208,7 @@ def test_stall_angle_of_the_techpod():
 
 
 def test_toml_round_trip(tmp_path):
-    for ac in (fw.techpod(), fw.aerosonde()):
+    for ac in (fw.techpod(), fw.techpod(moment_axes="stability"), fw.aerosonde()):
         p = tmp_path / f"{ac.name}.toml"
         p.write_text(fw.aircraft_to_toml(ac))
         back = fw.load_aircraft(p)

@@ -12,7 +12,8 @@ from robodyn.errors import InputError
 from robodyn.fixedwing._kernels import f_euler, pack
 from robodyn.sim.system import System
 
-AIRCRAFT = [fw.techpod(), fw.aerosonde()]
+AIRCRAFT = [fw.techpod(), fw.techpod(moment_axes="stability"), fw.aerosonde()]
+IDS = ["techpod", "techpod-stability-axes", "aerosonde"]
 
 
 def _random_state(rng, V=15.0):
@@ -23,18 +24,33 @@ def _random_state(rng, V=15.0):
     return x
 
 
-@pytest.mark.parametrize("ac", AIRCRAFT, ids=lambda a: a.name)
+@pytest.mark.parametrize("ac", AIRCRAFT, ids=IDS)
 def test_compiled_dynamics_equal_reference(ac):
     P, AP, TP = pack(ac)
     rng = np.random.default_rng(0)
     out, co = np.empty(12), np.empty(6)
-    for _ in range(50):
+    for i in range(60):
         x = _random_state(rng)
+        if i >= 50:  # air from behind (u < 0): both take α = atan2(w, u)
+            x[0] = -x[0]
         u = rng.uniform(-1, 1, 4)
         u[0] = abs(u[0])
         w = rng.normal(0, 3, 3)
         f_euler(P, AP, TP, x, u, w, out, co)
         assert np.allclose(out, fw.dynamics(ac, x, u, w), rtol=1e-12, atol=1e-12)
+
+
+def test_alpha_is_atan2_also_for_complex_steps():
+    """α = atan2(w, u) in the reference; its complex-step branch agrees with the real one."""
+    ac = fw.techpod()
+    for v in ([-12.0, 0.5, 2.0], [-12.0, 0.5, -2.0], [12.0, 0.5, -2.0]):
+        a = fw.aero_forces(ac, v, [0.1, 0.2, 0.3], [0.5, 0, 0, 0], 1.225)[2][1]
+        assert a == pytest.approx(math.atan2(v[2], v[0]), abs=1e-15)
+        vc = np.array(v, dtype=complex)
+        vc[2] += 1e-30j
+        ac_ = fw.aero_forces(ac, vc, [0.1, 0.2, 0.3], [0.5, 0, 0, 0], 1.225)[2][1]
+        assert ac_.real == pytest.approx(a, abs=1e-15)
+        assert ac_.imag / 1e-30 == pytest.approx(v[0] / (v[0] ** 2 + v[2] ** 2), rel=1e-12)
 
 
 def test_isa_density_aircraft_compiled_equals_reference():

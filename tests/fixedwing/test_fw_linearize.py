@@ -190,3 +190,31 @@ def test_overdamped_pairs_and_coupled_lateral():
     assert m["short_period"].damping == pytest.approx(8 / (2 * math.sqrt(15.0)))
     with pytest.raises(fw.modes.__globals__["InputError"]):
         fw.classify_lateral(np.eye(3))
+
+
+def test_techpod_modes_exercise_model_and_stability_axis_variant(lin13):
+    """Exercise 5's body-axis moments and rates against the stability-axis variant: the same
+    level trim and longitudinal modes; the lateral modes move, the spiral most."""
+    r, lin = lin13
+    var = fw.techpod(moment_axes="stability")
+    rv = fw.trim(var, 13.0)
+    assert np.allclose(rv.state, r.state, atol=1e-12)
+    assert np.allclose(rv.inputs, r.inputs, atol=1e-12)
+    m, mv = fw.modes(lin), fw.modes(fw.linearize(var, rv))
+    for name in ("short_period", "phugoid"):
+        assert m[name].eigenvalue == pytest.approx(mv[name].eigenvalue, rel=1e-9)
+    # all stable; the spiral slower in the exercise's model (−0.0415 vs −0.0662 1/s)
+    assert all(mode.eigenvalue.real < 0 for mode in m.values())
+    assert m.spiral.eigenvalue.real == pytest.approx(-0.04152, abs=5e-5)
+    assert mv.spiral.eigenvalue.real == pytest.approx(-0.06623, abs=5e-5)
+    assert m.roll.eigenvalue.real == pytest.approx(-11.605, abs=1e-3)
+    assert m.dutch_roll.eigenvalue == pytest.approx(complex(-0.8664, 3.4713), abs=1e-4)
+    moved = {n: abs(m[n].eigenvalue - mv[n].eigenvalue) / abs(mv[n].eigenvalue)
+             for n in ("roll", "spiral", "dutch_roll")}
+    assert max(moved, key=moved.get) == "spiral"
+    # the lateral A of the exercise's model, rebuilt from its body-axis derivatives by hand:
+    # L_p = q̄ S b · (−0.164692) · b / (2·14) / Ixx, unrotated
+    qSb = 0.5 * 1.225 * 169.0 * 0.47 * 2.59
+    d = fw.dimensional_derivatives(TP, r)
+    assert d["L_p"] == pytest.approx(qSb * -0.164692 * 2.59 / 28.0 / TP.Ixx, rel=1e-6)
+    assert d["N_r"] == pytest.approx(qSb * -0.082678 * 2.59 / 28.0 / TP.Izz, rel=1e-6)

@@ -178,12 +178,16 @@ def compiled_f(ac: Aircraft):
     return None if k is _NO_KERNEL else k
 
 
-def techpod() -> Aircraft:
-    """The course's Techpod (Robot Dynamics, exercise 5).
+def techpod(moment_axes: str = "body") -> Aircraft:
+    """The course's Techpod (Robot Dynamics, exercise 5), exactly as the exercise models it.
 
     S = 0.47 m², b = 2.59 m, c = 0.18 m, m = 2.65 kg, Ixx = 0.1512·1.1,
-    Iyy = 0.2785·1.4, Izz = 0.3745·1.4 kg m², ρ = 1.225 kg/m³; stability-axis
-    build-up with rates normalized by 14 m/s:
+    Iyy = 0.2785·1.4, Izz = 0.3745·1.4 kg m², ρ = 1.225 kg/m³. The force
+    coefficients are in stability axes and rotated to body axes,
+    F_A = q̄ S H_S2B (−c_D, c_Y, −c_L) with H_S2B = [[cα, 0, −sα], [0, 1, 0], [sα, 0, cα]];
+    the moment coefficients are used in body axes without rotation,
+    M_A = q̄ S (b c_l, c c_m, b c_n), and the rates are the body rates over
+    the fixed 14 m/s (p̂ = b p/(2·14), q̂ = c q/(2·14), r̂ = b r/(2·14)):
 
     c_D = 0.136022 − 0.673703 α + 5.454566 α²,
     c_L = 0.212658 + 10.806029 α − 46.832356 α² + 60.601712 α³,
@@ -193,9 +197,18 @@ def techpod() -> Aircraft:
     with δa,R = δa and δa,L = −δa the aileron term is 0.057 δa. Thrust
     14.721734 N × throttle along body x; surfaces ±20° at full input.
 
-    >>> techpod().rate_reference_speed
-    14.0
+    ``moment_axes="stability"`` is a variant, not the exercise: the moment
+    coefficients and the rates p̂, r̂ are taken in stability axes too (the
+    Techpod of earlier robodyn releases; its lateral modes differ, the spiral most).
+
+    >>> techpod().rate_reference_speed, techpod().aero.axes
+    (14.0, 'body')
+    >>> techpod(moment_axes="stability").aero.axes
+    'stability'
     """
+    if moment_axes not in ("body", "stability"):
+        raise InputError(f"moment_axes must be 'body' (the exercise) or 'stability', "
+                         f"got {moment_axes!r}")
     aero = CoefficientModel.from_dict(
         {
             "CD": {"alpha": [0.136022, -0.673703, 5.454566]},
@@ -205,7 +218,7 @@ def techpod() -> Aircraft:
                    "delta_a": 2 * 0.0285},
             "Cn": {"beta": 0.042987, "p_hat": -0.083853, "r_hat": -0.082678, "delta_r": 0.06},
         },
-        axes="stability",
+        axes=moment_axes,
     )
     return Aircraft(
         name="techpod", mass=2.65, Ixx=0.1512 * 1.1, Iyy=0.2785 * 1.4, Izz=0.3745 * 1.4,
@@ -292,7 +305,7 @@ def aircraft_to_dict(ac: Aircraft) -> dict:
     """A plain nested dict of an aircraft with a built-in aero and propulsion model.
 
     >>> aircraft_to_dict(techpod())["aero"]["axes"]
-    'stability'
+    'body'
     """
     out: dict = {"name": ac.name}
     for k in _SCALARS:

@@ -5,7 +5,7 @@ velocity in body axes (x forward, y right, z down), ZYX Euler angles of the
 body in the local NED frame I (C_IB = C_z(ψ) C_y(θ) C_x(φ)) and NED position.
 Inputs u = (δt, δa, δe, δr), normalized. With the air-relative velocity
 v_r = v − C_IBᵀ w_I − g_B (steady wind w_I in NED, gust g_B in body axes),
-V = |v_r|, α = atan(w_r/u_r), β = asin(v_r/V):
+V = |v_r|, α = atan2(w_r, u_r), β = asin(v_r/V):
 
     v̇ = F/m + C_IBᵀ (0, 0, g) − ω × v
     ω̇ = J⁻¹ (M − ω × J ω)
@@ -241,7 +241,10 @@ def aero_forces(ac, v_air, omega, u, rho):
 
     ``v_air`` (3,) air-relative velocity in body axes [m/s], ``omega`` (3,) body
     rates [rad/s], ``u`` normalized inputs, ``rho`` [kg/m³]. Returns
-    (F_B, M_B, (V, α, β)).
+    (F_B, M_B, (V, α, β)). Drag, side force and lift are rotated from stability
+    to body axes, F = q̄S H_S2B (−C_D, C_Y, −C_L) + thrust; the moments
+    q̄S (b C_l, c C_m, b C_n) and the rates p̂, r̂ are body-axis ones unless the
+    aero model's ``axes`` is ``"stability"`` (then both are rotated by α).
 
     >>> from robodyn.fixedwing import techpod
     >>> F, M, (V, a, b) = aero_forces(techpod(), [13.0, 0, 0], [0, 0, 0], [0, 0, 0, 0], 1.225)
@@ -251,7 +254,12 @@ def aero_forces(ac, v_air, omega, u, rho):
     ur, vr, wr = v_air[0], v_air[1], v_air[2]
     p, q, r = omega[0], omega[1], omega[2]
     V = np.sqrt(ur * ur + vr * vr + wr * wr)
-    alpha = np.arctan(wr / ur)
+    if np.iscomplexobj(ur) or np.iscomplexobj(wr):  # complex step: atan2 by its branches
+        alpha = np.arctan(wr / ur)
+        if np.real(ur) < 0:
+            alpha = alpha + np.copysign(np.pi, np.real(wr))
+    else:
+        alpha = np.arctan2(wr, ur)
     beta = np.arcsin(vr / V)
     ca, sa = np.cos(alpha), np.sin(alpha)
     stab = getattr(ac.aero, "axes", "body") == "stability"

@@ -232,7 +232,7 @@ class StaticStability:
 def static_stability(aircraft, trim_result, step: float = 1e-6) -> StaticStability:
     """Static stability derivatives of the aero model at the trim (central differences).
 
-    Moment derivatives are in the model's own axes (stability axes for the Techpod).
+    Moment derivatives are in the model's own axes (body axes for the Techpod).
 
     >>> from robodyn.fixedwing import techpod, trim
     >>> s = static_stability(techpod(), trim(techpod(), 13.0))
