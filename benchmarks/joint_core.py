@@ -164,7 +164,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--no-compile", action="store_true")
     args = ap.parse_args()
-    rounds, n = (3, 2000) if args.quick else (7, 5000)
+    rounds, n = (10, 500) if args.quick else (30, 1000)
     print(f"single calls, µs (best of {rounds} interleaved rounds of {n} calls)")
     print(f"{'robot':<9} {'call':<11} {'new':>7} {'current':>8} {'pinocchio':>10} "
           f"{'new/cur':>8} {'new/pin':>8}")

@@ -21,7 +21,14 @@ from __future__ import annotations
 
 from numba import njit
 
-from robodyn.model.joints._joint import OPTS, jbias, jcalc, s_mul, st_mul
+from robodyn.model.joints._joint import (
+    IOPTS,
+    OPTS,
+    joint_biases,
+    joint_transforms,
+    s_mul,
+    st_mul,
+)
 from robodyn.model.joints.layout import (
     F_ARM,
     F_DAMP,
@@ -50,7 +57,7 @@ from robodyn.model.joints.layout import (
 
 
 # -- spatial algebra on workspace rows ------------------------------------------------------
-@njit(**OPTS)
+@njit(**IOPTS)
 def motion_in(ws, i, par, sc, dc):
     """ws[i, dc:] = X_iλ ws[par, sc:]: ω_i = Cᵀ ω_λ, v_i = Cᵀ (v_λ + ω_λ × p)."""
     w0, w1, w2 = ws[par, sc + 3], ws[par, sc + 4], ws[par, sc + 5]
@@ -64,7 +71,7 @@ def motion_in(ws, i, par, sc, dc):
         ws[i, dc + 3 + r] = c0 * w0 + c1 * w1 + c2 * w2
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def force_out(ws, i, sc, tgt, trow, dc):
     """tgt[trow, dc:] += X_iλᵀ ws[i, sc:]: f_λ = C f, n_λ = C n + p × C f."""
     p0, p1, p2 = ws[i, W_P], ws[i, W_P + 1], ws[i, W_P + 2]
@@ -84,7 +91,7 @@ def force_out(ws, i, sc, tgt, trow, dc):
                           + p0 * g1 - p1 * g0)
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def force_up(ws, i, c):
     """ws[i, c:] ← X_iλᵀ ws[i, c:] in place (a force seen from the parent's frame)."""
     for k in range(6):
@@ -94,7 +101,7 @@ def force_up(ws, i, c):
         ws[i, c + k] = ws[i, W_TMP + k]
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def inertia_mul(A, r, o, ws, i, sc, dc):
     """ws[i, dc:] = I ws[i, sc:], I = (m, h, Θ_O) at A[r, o:o+10]: f = m a − h × α,
     n = h × a + Θ_O α."""
@@ -112,7 +119,7 @@ def inertia_mul(A, r, o, ws, i, sc, dc):
     ws[i, dc + 5] = h0 * a1 - h1 * a0 + xz * b0 + yz * b1 + zz * b2
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def cross_motion_add(ws, i, vc, mc, dc):
     """ws[i, dc:] += v × m = (ω × m_lin + v_lin × m_ang, ω × m_ang), v = ws[i, vc:]."""
     v0, v1, v2, w0, w1, w2 = ws[i, vc], ws[i, vc + 1], ws[i, vc + 2], ws[i, vc + 3], \
@@ -127,7 +134,7 @@ def cross_motion_add(ws, i, vc, mc, dc):
     ws[i, dc + 5] += w0 * n1 - w1 * n0
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def cross_force_add(ws, i, vc, fc, dc):
     """ws[i, dc:] += v ×* f = (ω × f, v_lin × f + ω × n), v = ws[i, vc:], f = ws[i, fc:]."""
     v0, v1, v2, w0, w1, w2 = ws[i, vc], ws[i, vc + 1], ws[i, vc + 2], ws[i, vc + 3], \
@@ -142,7 +149,7 @@ def cross_force_add(ws, i, vc, fc, dc):
     ws[i, dc + 5] += v0 * f1 - v1 * f0 + w0 * n1 - w1 * n0
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def world_at_rest(mf, ws):
     """World row: v_0 = 0, a_0 = (−g, 0)."""
     for k in range(6):
@@ -156,13 +163,13 @@ def world_at_rest(mf, ws):
 def joint_pass(mi, mf, ws, q, v):
     """X_λi, S_i, v_i, S q̇, and c = c_J + v_i × S_i q̇ (→ W_CJ) of every body."""
     world_at_rest(mf, ws)
+    st = joint_transforms(mi, mf, ws, q, True, q, 0, -1)
+    if st != OK:
+        return st
+    st = joint_biases(mi, mf, ws, v)
+    if st != OK:
+        return st
     for i in range(1, mi.shape[0]):
-        st = jcalc(mi, mf, i, q, ws, True)
-        if st != OK:
-            return st
-        st = jbias(mi, mf, i, v, ws)
-        if st != OK:
-            return st
         motion_in(ws, i, mi[i, I_PARENT], W_V, W_V)
         s_mul(mi, ws, i, v, ws, W_VJ)
         for k in range(6):
@@ -247,10 +254,10 @@ def crba(mi, mf, ws, q, M):
     for r in range(M.shape[0]):
         for c in range(M.shape[1]):
             M[r, c] = 0.0
+    st = joint_transforms(mi, mf, ws, q, True, q, 0, -1)
+    if st != OK:
+        return st
     for i in range(1, nr):
-        st = jcalc(mi, mf, i, q, ws, True)
-        if st != OK:
-            return st
         for k in range(10):
             ws[i, W_IA + k] = mf[i, F_MASS + k]
     for i in range(nr - 1, 0, -1):
@@ -285,7 +292,7 @@ def crba(mi, mf, ws, q, M):
     return OK
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def force_up_into(ws, j, i, c):
     """ws[i, c:] ← X_jλᵀ ws[i, c:] (X of body j, the vector stored in row i)."""
     p0, p1, p2 = ws[j, W_P], ws[j, W_P + 1], ws[j, W_P + 2]

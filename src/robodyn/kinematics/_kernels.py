@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from robodyn.model.joints._joint import OPTS, jcalc
+from robodyn.model.joints._joint import IOPTS, OPTS, joint_transforms
 from robodyn.model.joints.layout import (
     I_IV,
     I_NV,
@@ -34,7 +34,7 @@ from robodyn.model.joints.layout import (
 FS_ROW, FS_C, FS_R, FS_N, FS_CHAIN = 0, 1, 10, 13, 14  # frame-spec fields
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def world_pose(mi, ws, i):
     """C_Ii, I_r_Ii → ws[i, W_RW:], ws[i, W_PW:] from the parent's world pose and X_λi."""
     par = mi[i, I_PARENT]
@@ -50,10 +50,10 @@ def world_pose(mi, ws, i):
 @njit(**OPTS)
 def forward_kinematics(mi, mf, ws, q):
     """World poses of every body → ws[:, W_RW], ws[:, W_PW] (row 0: the world)."""
+    st = joint_transforms(mi, mf, ws, q, False, q, 0, -1)
+    if st != OK:
+        return st
     for i in range(1, mi.shape[0]):
-        st = jcalc(mi, mf, i, q, ws, False)
-        if st != OK:
-            return st
         world_pose(mi, ws, i)
     return OK
 
@@ -62,12 +62,11 @@ def forward_kinematics(mi, mf, ws, q):
 def chain_poses(mi, mf, ws, fs, q, want_s):
     """X_λi, world poses (and S_i if ``want_s``) of the bodies on a frame's chain."""
     n = int(fs[FS_N])
+    st = joint_transforms(mi, mf, ws, q, want_s, fs, FS_CHAIN, n)
+    if st != OK:
+        return st
     for k in range(n):
-        i = int(fs[FS_CHAIN + k])
-        st = jcalc(mi, mf, i, q, ws, want_s)
-        if st != OK:
-            return st
-        world_pose(mi, ws, i)
+        world_pose(mi, ws, int(fs[FS_CHAIN + k]))
     return OK
 
 

@@ -60,6 +60,8 @@ from robodyn.model.joints.layout import (
 )
 
 OPTS = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True}
+#: small helpers: inlined at numba's IR level (no reference counting of the arrays they index)
+IOPTS = {**OPTS, "inline": "always"}
 
 
 @njit(**OPTS)
@@ -82,7 +84,7 @@ def quat_rotmat(w, x, y, z):
             s * (x * z - w * y), s * (y * z + w * x), 1.0 - s * (x * x + y * y))
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def _set_s(ws, i, k, l0, l1, l2, a0, a1, a2):
     o = W_S + 6 * k
     ws[i, o] = l0
@@ -93,7 +95,7 @@ def _set_s(ws, i, k, l0, l1, l2, a0, a1, a2):
     ws[i, o + 5] = a2
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def jcalc(mi, mf, i, q, ws, want_s):
     """X_λi(q) → ws[i, W_C:W_P+3] and, if ``want_s``, S_i → ws[i, W_S:]; returns a status."""
     kind = mi[i, I_KIND]
@@ -188,7 +190,7 @@ def jcalc(mi, mf, i, q, ws, want_s):
     return OK
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def jbias(mi, mf, i, v, ws):
     """c_J = S̊_i q̇_i → ws[i, W_CJ:W_CJ+6] (S_i must be in ws); returns a status."""
     kind = mi[i, I_KIND]
@@ -226,7 +228,7 @@ def jbias(mi, mf, i, v, ws):
     return OK
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def s_mul(mi, ws, i, v, out, oc):
     """S_i q̇_i → out[i, oc:oc+6] (joint-agnostic: the stored columns of S)."""
     iv = mi[i, I_IV]
@@ -248,7 +250,7 @@ def s_mul(mi, ws, i, v, out, oc):
     out[i, oc + 5] = x5
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def st_mul(mi, ws, i, fc, tau):
     """S_iᵀ f → tau[iv_i:iv_i+nv_i] with f = ws[i, fc:fc+6]."""
     iv = mi[i, I_IV]
@@ -258,6 +260,29 @@ def st_mul(mi, ws, i, fc, tau):
         for c in range(6):
             s += ws[i, o + c] * ws[i, fc + c]
         tau[iv + k] = s
+
+
+@njit(**OPTS)
+def joint_transforms(mi, mf, ws, q, want_s, rows, r0, n):
+    """``jcalc`` of every body (n < 0) or of the n rows int(rows[r0 + k]) (a frame's chain):
+    the one place the kernels compute joint quantities (``jcalc`` is inlined here only)."""
+    m = mi.shape[0] - 1 if n < 0 else n
+    for k in range(m):
+        i = k + 1 if n < 0 else int(rows[r0 + k])
+        st = jcalc(mi, mf, i, q, ws, want_s)
+        if st != OK:
+            return st
+    return OK
+
+
+@njit(**OPTS)
+def joint_biases(mi, mf, ws, v):
+    """``jbias`` (c_J) of every body; S must be in ws (``joint_transforms`` with want_s)."""
+    for i in range(1, mi.shape[0]):
+        st = jbias(mi, mf, i, v, ws)
+        if st != OK:
+            return st
+    return OK
 
 
 # -- configuration space ---------------------------------------------------------------------
