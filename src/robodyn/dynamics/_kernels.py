@@ -206,7 +206,14 @@ def rnea(mi, mf, ws, q, v, a, tau):
 
 
 # -- CRBA ------------------------------------------------------------------------------------
-@njit(**OPTS)
+@njit(**IOPTS)
+def _yc(ws, i, r, s):
+    """(Y Cᵀ)[r, s] with Y = C Θ at ws[i, W_TMP:]."""
+    return (ws[i, W_TMP + 3 * r] * ws[i, W_C + 3 * s] + ws[i, W_TMP + 3 * r + 1]
+            * ws[i, W_C + 3 * s + 1] + ws[i, W_TMP + 3 * r + 2] * ws[i, W_C + 3 * s + 2])
+
+
+@njit(**IOPTS)
 def composite_to_parent(ws, i, par):
     """I^c_λ += Xᵀ I^c_i X for rigid-body inertias (m, h, Θ_O): h' = C h + m p,
     Θ' = C Θ Cᵀ + 2 (p·g) 1 − (g pᵀ + p gᵀ) + m (|p|² 1 − p pᵀ), g = C h."""
@@ -218,29 +225,21 @@ def composite_to_parent(ws, i, par):
     g0 = ws[i, c] * h0 + ws[i, c + 1] * h1 + ws[i, c + 2] * h2
     g1 = ws[i, c + 3] * h0 + ws[i, c + 4] * h1 + ws[i, c + 5] * h2
     g2 = ws[i, c + 6] * h0 + ws[i, c + 7] * h1 + ws[i, c + 8] * h2
-    # Θ as a symmetric matrix, then C Θ Cᵀ
+    # Y = C Θ (rows), then Θ' = Y Cᵀ + 2 (p·g) 1 − (g pᵀ + p gᵀ) + m (|p|² 1 − p pᵀ)
     t00, t11, t22 = ws[i, o + 4], ws[i, o + 5], ws[i, o + 6]
     t01, t02, t12 = ws[i, o + 7], ws[i, o + 8], ws[i, o + 9]
-    # Y = C Θ (row r: C[r] Θ)
     for r in range(3):
         a0, a1, a2 = ws[i, c + 3 * r], ws[i, c + 3 * r + 1], ws[i, c + 3 * r + 2]
         ws[i, W_TMP + 3 * r] = a0 * t00 + a1 * t01 + a2 * t02
         ws[i, W_TMP + 3 * r + 1] = a0 * t01 + a1 * t11 + a2 * t12
         ws[i, W_TMP + 3 * r + 2] = a0 * t02 + a1 * t12 + a2 * t22
-    pg = p0 * g0 + p1 * g1 + p2 * g2
-    pp = p0 * p0 + p1 * p1 + p2 * p2
-    ps = (p0, p1, p2)
-    gs = (g0, g1, g2)
-    idx = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
-    for k in range(6):
-        r, s = idx[k]
-        y = (ws[i, W_TMP + 3 * r] * ws[i, c + 3 * s]
-             + ws[i, W_TMP + 3 * r + 1] * ws[i, c + 3 * s + 1]
-             + ws[i, W_TMP + 3 * r + 2] * ws[i, c + 3 * s + 2])
-        y += -(gs[r] * ps[s] + ps[r] * gs[s]) - m * ps[r] * ps[s]
-        if r == s:
-            y += 2.0 * pg + m * pp
-        ws[par, o + 4 + k] += y
+    d = 2.0 * (p0 * g0 + p1 * g1 + p2 * g2) + m * (p0 * p0 + p1 * p1 + p2 * p2)
+    ws[par, o + 4] += _yc(ws, i, 0, 0) + d - 2.0 * g0 * p0 - m * p0 * p0
+    ws[par, o + 5] += _yc(ws, i, 1, 1) + d - 2.0 * g1 * p1 - m * p1 * p1
+    ws[par, o + 6] += _yc(ws, i, 2, 2) + d - 2.0 * g2 * p2 - m * p2 * p2
+    ws[par, o + 7] += _yc(ws, i, 0, 1) - g0 * p1 - p0 * g1 - m * p0 * p1
+    ws[par, o + 8] += _yc(ws, i, 0, 2) - g0 * p2 - p0 * g2 - m * p0 * p2
+    ws[par, o + 9] += _yc(ws, i, 1, 2) - g1 * p2 - p1 * g2 - m * p1 * p2
     ws[par, o] += m
     ws[par, o + 1] += g0 + m * p0
     ws[par, o + 2] += g1 + m * p1

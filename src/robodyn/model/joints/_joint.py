@@ -37,6 +37,9 @@ from robodyn.model.joints.layout import (
     F_AX1,
     F_AX2,
     F_E,
+    F_EA,
+    F_K1,
+    F_K2,
     F_PITCH,
     F_T,
     I_IQ,
@@ -103,16 +106,21 @@ def jcalc(mi, mf, i, q, ws, want_s):
     c00 = c11 = c22 = 1.0
     c01 = c02 = c10 = c12 = c20 = c21 = 0.0
     r0 = r1 = r2 = 0.0
-    if kind == K_REVOLUTE or kind == K_HELICAL:
-        a0, a1, a2 = mf[i, F_AX1], mf[i, F_AX1 + 1], mf[i, F_AX1 + 2]
+    if kind == K_REVOLUTE or kind == K_HELICAL:  # C = E + sin θ E[a]× + (1 − cos θ) E[a]×²
         th = q[iq]
-        c00, c01, c02, c10, c11, c12, c20, c21, c22 = rodrigues(a0, a1, a2, th)
+        sn, cs = math.sin(th), math.cos(th)
+        k = 1.0 - cs
+        for m in range(9):
+            ws[i, W_C + m] = mf[i, F_E + m] + sn * mf[i, F_K1 + m] + k * mf[i, F_K2 + m]
         h = 0.0
         if kind == K_HELICAL:
             h = mf[i, F_PITCH]
-            r0, r1, r2 = h * th * a0, h * th * a1, h * th * a2
+        for m in range(3):
+            ws[i, W_P + m] = mf[i, F_T + m] + h * th * mf[i, F_EA + m]
         if want_s:
+            a0, a1, a2 = mf[i, F_AX1], mf[i, F_AX1 + 1], mf[i, F_AX1 + 2]
             _set_s(ws, i, 0, h * a0, h * a1, h * a2, a0, a1, a2)
+        return OK
     elif kind == K_PRISMATIC:
         a0, a1, a2 = mf[i, F_AX1], mf[i, F_AX1 + 1], mf[i, F_AX1 + 2]
         d = q[iq]

@@ -13,8 +13,9 @@ kernels index them with the column constants below, which numba freezes at compi
   joint frame in the parent at q = 0, the joint parameters (``F_AX1``, ``F_AX2`` unit
   axes in the joint frame, ``F_PITCH`` [m/rad]), the body inertia about its origin
   (m, h = m B_r_BS, Θ_O = Θ_S + m [c]×ᵀ[c]× as xx, yy, zz, xy, xz, yz) and the per-dof
-  armature and viscous damping (``F_ARM``, ``F_DAMP``, up to ``MAX_NV`` dofs). The world
-  row holds gravity at ``F_GRAVITY``.
+  armature and viscous damping (``F_ARM``, ``F_DAMP``, up to ``MAX_NV`` dofs), and what
+  the joint precomputes from them (``F_K1``, ``F_K2``, ``F_EA``). The world row holds
+  gravity at ``F_GRAVITY``.
 
 A workspace ``ws`` (nb + 1, NW) float64, one row per body, holds what a kernel computes per
 state: the joint transform X_λi as (C = C_λi, p = λ_r_λi) at ``W_C``/``W_P``, the motion
@@ -63,8 +64,11 @@ F_ARM = 29  # MAX_NV
 F_DAMP = F_ARM + MAX_NV  # MAX_NV
 F_MIMIC_A = F_DAMP + MAX_NV
 F_MIMIC_B = F_MIMIC_A + 1
+F_K1 = F_MIMIC_B + 1  # 9: E [a]× (revolute, helical: C_λi = E + sin θ K1 + (1 − cos θ) K2)
+F_K2 = F_K1 + 9  # 9: E [a]×²
+F_EA = F_K2 + 9  # 3: E a
 F_GRAVITY = F_AX1  # 3, world row only
-NF = F_MIMIC_B + 1
+NF = F_EA + 3
 
 # -- ws columns (per body) ---------------------------------------------------------------------
 W_C = 0  # 9: C_λi row-major

@@ -177,6 +177,11 @@ class JointTree:
             mf[i, L.F_ARM:L.F_ARM + j.nv] = j.armature
             mf[i, L.F_DAMP:L.F_DAMP + j.nv] = j.damping
             mf[i, L.F_MIMIC_A] = 1.0
+            E, a = j.placement[:3, :3], j.axis
+            K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+            mf[i, L.F_K1:L.F_K1 + 9] = (E @ K).reshape(9)
+            mf[i, L.F_K2:L.F_K2 + 9] = (E @ K @ K).reshape(9)
+            mf[i, L.F_EA:L.F_EA + 3] = E @ a
         return mi, mf
 
     def frame_index(self, name: str | int) -> int:
