@@ -10,7 +10,7 @@ from robodyn.cli.main import main
 from robodyn.cli.tour import CHAPTERS
 
 
-def test_every_chapter_runs_and_reports_finite_numbers(tmp_path, capsys):
+def test_every_chapter_runs_and_reports_finite_numbers(tmp_path, capsys, checked_figures):
     assert main(["tour", "--quick", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     summary = out.split("== Summary ==")[1]
@@ -18,6 +18,12 @@ def test_every_chapter_runs_and_reports_finite_numbers(tmp_path, capsys):
         assert f"[{ch.name}]" in summary
     numbers = [float(x) for x in re.findall(r"-?\d+\.\d+(?:e[-+]\d+)?", summary)]
     assert numbers and np.isfinite(numbers).all()
+    # every plot the tour wrote had its axes checked (tests/cli/conftest.py): quantity and
+    # unit on every axis, readable titles, 3-D axes on one scale
+    pngs = sorted(tmp_path.glob("*.png"))
+    if pngs:
+        assert len(pngs) >= 10
+        assert {p.resolve() for p in pngs} <= {p.resolve() for p in checked_figures}
 
 
 def test_kinematics_chapter_numbers(tmp_path, capsys):

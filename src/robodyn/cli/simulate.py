@@ -31,7 +31,8 @@ class Result:
     trajectory: object          # robodyn.sim.Trajectory
     show: object                # what the viewer draws (Model, RobotSystem, vehicle)
     numbers: list[tuple[str, str]]
-    plot: list[tuple[str, str, np.ndarray, str]]  # (title, label, values (N, k), unit)
+    # (quantity, label or one label per column, values (N, k), unit)
+    plot: list[tuple[str, str | tuple[str, ...], np.ndarray, str]]
 
 
 @dataclass(frozen=True)
@@ -121,7 +122,8 @@ def _hexacopter_step(duration: float, dt: float) -> Result:
     e = np.linalg.norm(tr.x[:, :3] - [1, 0, 1.5], axis=1)
     return Result(tr, hexa, [("x overshoot [m]", f"{tr.x[:, 0].max() - 1.0:.4f}"),
                              ("final position error [m]", f"{e[-1]:.2e}")],
-                  [("position", "r", tr.x[:, :3], "m"), ("rotor speeds", "ω", tr.u, "rad/s")])
+                  [("position", ("x", "y", "z"), tr.x[:, :3], "m"),
+                   ("rotor speed", "ω", tr.u, "rad/s")])
 
 
 def _techpod_loiter(duration: float, dt: float) -> Result:
@@ -173,6 +175,8 @@ def _plot(res: Result, path: Path, title: str) -> Path | None:
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+
+        from robodyn.viz import plots
     except ImportError:
         return None
     t = res.trajectory.t
@@ -181,15 +185,17 @@ def _plot(res: Result, path: Path, title: str) -> Path | None:
     for ax, (name, label, y, unit) in zip(axes[:, 0], res.plot):
         y = np.asarray(y).reshape(len(t) if len(y) == len(t) else len(y), -1)
         tt = t[:len(y)]
+        names = (label if not isinstance(label, str) else
+                 [f"{label}{k + 1}" for k in range(y.shape[1])] if y.shape[1] > 1 else [label])
         for k in range(y.shape[1]):
-            ax.plot(tt, y[:, k], lw=1.2, label=f"{label}{k + 1}" if y.shape[1] > 1 else label)
-        ax.set(title=name, ylabel=f"[{unit}]")
+            ax.plot(tt, y[:, k], lw=1.2, label=names[k])
+        ax.set(title=name, ylabel=f"{name} [{unit}]")
         if y.shape[1] > 1:
             ax.legend(fontsize=7, ncol=min(y.shape[1], 6), loc="best")
     axes[-1, 0].set_xlabel("t [s]")
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    path = plots.save(fig, path, dpi=90)
     plt.close(fig)
     return path
 

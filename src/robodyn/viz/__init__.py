@@ -19,6 +19,8 @@ Nothing in the library imports this package except :mod:`robodyn.cli`.
 from __future__ import annotations
 
 from robodyn.viz.plots import (
+    label_problems,
+    min_span,
     plot_contact_forces,
     plot_performance,
     plot_poles,
@@ -40,6 +42,7 @@ from robodyn.viz.scene import (
 from robodyn.viz.viewer import LiveController, Viewer, export_html
 
 __all__ = ["LiveController", "Scene", "Shape", "Viewer", "aircraft_scene", "export_html",
-           "load_mesh", "multicopter_scene", "plot_contact_forces", "plot_performance",
+           "label_problems", "load_mesh", "min_span", "multicopter_scene",
+           "plot_contact_forces", "plot_performance",
            "plot_poles", "plot_rotor_speeds", "plot_tracking", "plot_trajectory", "robot_scene",
            "save", "scene_for", "style"]

@@ -14,7 +14,10 @@ labeled with units, lines named in a legend where there are several.
 - :func:`plot_rotor_speeds` — a multicopter's rotor speeds (state, or commands);
 - :func:`plot_performance` — an aircraft's power, thrust/drag and climb curves vs airspeed;
 - :func:`plot_poles` — the pole map of a linearization or its modes, names annotated;
-- :func:`save` — PNG or SVG by the suffix, at :data:`DPI`.
+- :func:`save` — PNG or SVG by the suffix, at :data:`DPI`;
+- :func:`label_problems` — what a figure's axes lack (quantity and unit on every axis,
+  a readable title, a 3-D axis not stretched onto a tiny range); :func:`min_span` widens
+  an axis so that small transients are not magnified.
 
 >>> import numpy as np
 >>> from robodyn.sim import Trajectory
@@ -30,6 +33,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
+import re
 import sys
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
@@ -41,6 +45,8 @@ from robodyn.errors import InputError, ShapeError
 __all__ = [
     "DPI",
     "STYLE",
+    "label_problems",
+    "min_span",
     "plot_contact_forces",
     "plot_performance",
     "plot_poles",
@@ -59,7 +65,7 @@ STYLE: dict = {
     "figure.dpi": 100,
     "figure.constrained_layout.use": True,
     "font.size": 9.0,
-    "axes.titlesize": "medium",
+    "axes.titlesize": "large",
     "axes.titleweight": "bold",
     "axes.labelsize": "medium",
     "axes.grid": True,
@@ -714,3 +720,88 @@ def save(fig, path: str | os.PathLike, *, dpi: int | None = None) -> Path:
     with style():
         fig.savefig(path, format=fmt, dpi=dpi or DPI, metadata=meta)
     return path
+
+
+# -- checks of a figure's axes ---------------------------------------------------------
+
+MIN_TITLE_PT = 10.0
+"""Smallest title font size [pt] :func:`label_problems` accepts."""
+
+MIN_3D_SPAN_RATIO = 0.25
+"""A 3-D axis must span at least this fraction of the widest one (see :func:`label_problems`)."""
+
+_QUANTITY_UNIT = re.compile(r"^(?P<q>.*\S)\s+\[(?P<u>[^\[\]]+)\]$")
+
+
+def _has_quantity_and_unit(label: str) -> bool:
+    m = _QUANTITY_UNIT.match(label.strip())
+    return bool(m) and any(c.isalpha() for c in m["q"])
+
+
+def label_problems(fig) -> list[str]:
+    """What keeps ``fig`` from being read on its own; an empty list when nothing does.
+
+    Every axis with data has a label "quantity [unit]" ("[-]" for a ratio); an x axis
+    shared with a labeled one (the panels above the bottom one) may leave it out; titles
+    are at least :data:`MIN_TITLE_PT`; the axes of a 3-D plot each span at least
+    :data:`MIN_3D_SPAN_RATIO` of the widest (else a centimetre looks like a metre).
+
+    >>> import numpy as np
+    >>> fig, (ax,) = _figure(1)
+    >>> _ = ax.plot([0, 1], [0, 1]); _ = ax.set(xlabel="t [s]", ylabel="deg")
+    >>> label_problems(fig)
+    ["axes 0: y label 'deg' needs a quantity and a unit, e.g. 'roll φ [deg]'"]
+    >>> _ = ax.set_ylabel("roll φ [deg]"); label_problems(fig)
+    []
+    """
+    problems = []
+    sup = getattr(fig, "_suptitle", None)
+    if sup is not None and sup.get_text() and sup.get_fontsize() < MIN_TITLE_PT:
+        problems.append(f"figure title {sup.get_text()!r} is {sup.get_fontsize():g} pt")
+    axes = [ax for ax in fig.axes if ax.get_visible() and ax.get_label() != "<colorbar>"]
+    for i, ax in enumerate(axes):
+        if not ax.has_data():
+            continue
+        name = f"axes {i}" + (f" ({ax.get_title()!r})" if ax.get_title() else "")
+        title = ax.title
+        if title.get_text() and title.get_fontsize() < MIN_TITLE_PT:
+            problems.append(f"{name}: title is {title.get_fontsize():g} pt "
+                            f"(at least {MIN_TITLE_PT:g})")
+        names = ["x", "y", "z"] if hasattr(ax, "get_zlabel") else ["x", "y"]
+        for a in names:
+            label = getattr(ax, f"get_{a}label")()
+            if _has_quantity_and_unit(label):
+                continue
+            if a == "x" and not label and any(
+                    _has_quantity_and_unit(o.get_xlabel())
+                    for o in ax.get_shared_x_axes().get_siblings(ax) if o is not ax):
+                continue
+            problems.append(f"{name}: {a} label {label!r} needs a quantity and a unit, "
+                            "e.g. 'roll φ [deg]'" if label else
+                            f"{name}: no {a} label (quantity [unit])")
+        if len(names) == 3:
+            spans = [abs(float(np.diff(getattr(ax, f"get_{a}lim")())[0])) for a in names]
+            widest = max(spans)
+            for a, sp in zip(names, spans):
+                if sp < MIN_3D_SPAN_RATIO * widest:
+                    problems.append(f"{name}: the {a} axis spans {sp:.3g}, the widest "
+                                    f"{widest:.3g}: use min_span() or equal scaling")
+    return problems
+
+
+def min_span(ax, span: float, axis: str = "y") -> None:
+    """Widen ``axis`` ("x", "y" or "z") of ``ax`` to at least ``span`` (data units) around
+    the middle of its current limits, so that a small transient is drawn small.
+
+    >>> fig, (ax,) = _figure(1)
+    >>> _ = ax.plot([0, 1], [1.0, 1.01]); min_span(ax, 0.5)
+    >>> [round(float(v), 3) for v in ax.get_ylim()]
+    [0.755, 1.255]
+    """
+    if axis not in ("x", "y", "z"):
+        raise InputError(f"axis must be 'x', 'y' or 'z', got {axis!r}")
+    lo, hi = getattr(ax, f"get_{axis}lim")()
+    if hi - lo < span:
+        mid = 0.5 * (lo + hi)
+        getattr(ax, f"set_{axis}lim")(mid - 0.5 * span, mid + 0.5 * span)
+

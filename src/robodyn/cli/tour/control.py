@@ -161,13 +161,16 @@ def _plot(ctx, t, Fn, e_plane) -> str | None:
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
     ax[0].plot(t, Fn, label="wall normal force")
     ax[0].axhline(F_N, color="k", ls="--", label="desired 10 N")
-    ax[0].set(title="window cleaning: contact force", xlabel="t [s]", ylabel="F_n [N]")
+    ax[0].set(title="window cleaning: contact force", xlabel="t [s]",
+              ylabel="normal force F_n [N]")
     ax[0].ticklabel_format(axis="y", useOffset=False)
     ax[0].legend()
     ax[1].semilogy(t, np.maximum(e_plane, 1e-9) * 1e3)
-    ax[1].set(title="in-plane (y–z) tracking error", xlabel="t [s]", ylabel="[mm]")
+    ax[1].set(title="in-plane (y–z) tracking error", xlabel="t [s]",
+              ylabel="tracking error ‖e_yz‖ [mm]")
     fig.tight_layout()
-    path = ctx.out / "control_contact_force.png"
-    fig.savefig(path, dpi=110)
+    from robodyn.viz import plots
+
+    path = plots.save(fig, ctx.out / "control_contact_force.png", dpi=110)
     plt.close(fig)
     return str(path)

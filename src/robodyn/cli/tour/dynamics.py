@@ -25,8 +25,7 @@ def _rk4(model, q, v, dt: float, steps: int):
     zero = np.zeros(model.nv)
 
     def f(x):
-        return np.concatenate([x[model.nq:], rd.aba(model, x[:model.nq], x[model.nq:], zero,
-                                                     damping=False)])
+        return np.concatenate([x[model.nq:], rd.aba(model, x[:model.nq], x[model.nq:], zero)])
 
     X = np.empty((steps + 1, model.nq + model.nv))
     X[0] = np.concatenate([q, v])
@@ -136,12 +135,14 @@ def _plot(ctx, t, T, U, E) -> str | None:
     ax[0].plot(t, T, label="kinetic T")
     ax[0].plot(t, U - U[0], label="potential U − U(0)")
     ax[0].plot(t, E - E[0], "k", label="E − E(0)")
-    ax[0].set(title="IRB 120 falling freely (τ = 0)", xlabel="t [s]", ylabel="[J]")
+    ax[0].set(title="IRB 120 falling freely (τ = 0)", xlabel="t [s]", ylabel="energy [J]")
     ax[0].legend()
     ax[1].plot(t, (E - E[0]) / np.abs(T).max())
-    ax[1].set(title="relative energy drift (RK4)", xlabel="t [s]", ylabel="(E − E(0)) / max T")
+    ax[1].set(title="relative energy drift (RK4)", xlabel="t [s]",
+              ylabel="(E − E(0)) / max T [-]")
     fig.tight_layout()
-    path = ctx.out / "dynamics_energy.png"
-    fig.savefig(path, dpi=110)
+    from robodyn.viz import plots
+
+    path = plots.save(fig, ctx.out / "dynamics_energy.png", dpi=110)
     plt.close(fig)
     return str(path)

@@ -11,26 +11,30 @@ from robodyn.cli.tour._animate import animate
 
 
 def _plot(ctx, name, panels):
-    """panels: list of (title, x, [(y, label)], ylabel); one PNG in ctx.out, or None."""
+    """panels: list of (title, t, [(y, label)], "quantity [unit]") over a shared time axis;
+    one PNG in ctx.out, or None."""
     try:
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+
+        from robodyn.viz import plots
     except ImportError:
         return None
-    fig, axes = plt.subplots(len(panels), 1, figsize=(7, 2.4 * len(panels)), squeeze=False)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(7, 2.6 * len(panels)), squeeze=False,
+                             sharex=True)
     for ax, (title, x, ys, ylabel) in zip(axes[:, 0], panels):
         for y, label in ys:
             ax.plot(x, y, label=label)
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title)
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
         if len(ys) > 1:
-            ax.legend(fontsize=7)
+            ax.legend(fontsize=8)
+    axes[-1, 0].set_xlabel("t [s]")
     fig.tight_layout()
-    path = ctx.out / name
-    fig.savefig(path, dpi=90)
+    path = plots.save(fig, ctx.out / name, dpi=90)
     plt.close(fig)
     return path
 
@@ -87,8 +91,9 @@ def run(ctx) -> list[tuple[str, str]]:
     echo(f"\nopen-loop phugoid (u + 1 m/s, {tr.info.get('engine')}, RK4 10 ms): period "
          f"{per:.2f} s vs linear {m.phugoid.period:.2f} s")
     _plot(ctx, "fixedwing_phugoid.png", [
-        ("open-loop phugoid: speed", t, [(np.linalg.norm(x[:, 0:3], axis=1), "V")], "m/s"),
-        ("altitude", t, [(-x[:, 11], "h")], "m")])
+        ("open-loop phugoid: airspeed", t, [(np.linalg.norm(x[:, 0:3], axis=1), "V")],
+         "airspeed V [m/s]"),
+        ("altitude", t, [(-x[:, 11], "h")], "altitude h [m]")])
 
     # 4. attitude step with rate dampers and turn coordination
     ap = fw.Autopilot(ac, r).hold_attitude(roll=math.radians(20), pitch=r.theta + 0.05)
@@ -102,10 +107,11 @@ def run(ctx) -> list[tuple[str, str]]:
          f"max overshoot {math.degrees(ta.x[:, 6].max()) - 20:.2f}°, "
          f"final |β| = {abs(math.degrees(beta[-1])):.3f}°")
     _plot(ctx, "fixedwing_attitude.png", [
-        ("roll step", ta.t, [(np.degrees(ta.x[:, 6]), "φ")], "deg"),
-        ("pitch", ta.t, [(np.degrees(ta.x[:, 7]), "θ")], "deg"),
-        ("surfaces", ta.t, [(ta.u[:, 1], "aileron"), (ta.u[:, 2], "elevator"),
-                            (ta.u[:, 3], "rudder")], "normalized")])
+        ("roll step 0 → 20°", ta.t, [(np.degrees(ta.x[:, 6]), "φ")], "roll φ [deg]"),
+        ("pitch", ta.t, [(np.degrees(ta.x[:, 7]), "θ")], "pitch θ [deg]"),
+        ("control surfaces", ta.t, [(ta.u[:, 1], "aileron"), (ta.u[:, 2], "elevator"),
+                                    (ta.u[:, 3], "rudder")],
+         "deflection, normalized [-]")])
 
     # 5. TECS: climb 20 m and accelerate to 15 m/s
     ap = fw.Autopilot(ac, r).hold_altitude_airspeed(altitude=120.0, airspeed=15.0)
@@ -115,8 +121,9 @@ def run(ctx) -> list[tuple[str, str]]:
     echo(f"\nTECS 100 → 120 m, 13 → 15 m/s: final h = {h[-1]:.3f} m, V = {V[-1]:.4f} m/s, "
          f"overshoot {h.max() - 120:.2f} m, throttle {tt.u[-1, 0]:.3f}")
     _plot(ctx, "fixedwing_tecs.png", [
-        ("TECS: altitude", tt.t, [(h, "h")], "m"), ("airspeed", tt.t, [(V, "V")], "m/s"),
-        ("throttle", tt.t, [(tt.u[:, 0], "δt")], "-")])
+        ("TECS: altitude 100 → 120 m", tt.t, [(h, "h")], "altitude h [m]"),
+        ("airspeed 13 → 15 m/s", tt.t, [(V, "V")], "airspeed V [m/s]"),
+        ("throttle", tt.t, [(tt.u[:, 0], "δt")], "throttle δt [-]")])
 
     # 6. 80 m loiter with L1 guidance
     ap = fw.Autopilot(ac, r).loiter((0.0, 150.0), 80.0, clockwise=True, altitude=100.0)
@@ -128,19 +135,21 @@ def run(ctx) -> list[tuple[str, str]]:
          f"second half {err:.3f} m, steady bank {math.degrees(tl.x[-1, 6]):.2f}° "
          f"(trim {math.degrees(rt.phi):.2f}°)")
     _plot(ctx, "fixedwing_loiter.png", [
-        ("L1 loiter: distance to center", tl.t, [(d, "|r - c|")], "m"),
-        ("bank", tl.t, [(np.degrees(tl.x[:, 6]), "φ")], "deg")])
+        ("L1 loiter: distance to the centre (R = 80 m)", tl.t, [(d, "|r − c|")],
+         "distance |r − c| [m]"),
+        ("bank", tl.t, [(np.degrees(tl.x[:, 6]), "φ")], "bank φ [deg]")])
     try:
         import matplotlib.pyplot as plt
 
-        fig, ax = plt.subplots(figsize=(4.5, 4.5))
+        from robodyn.viz import plots
+
+        fig, ax = plt.subplots(figsize=(5, 5))
         ax.plot(tl.x[:, 10], tl.x[:, 9])
         ax.set_aspect("equal")
-        ax.set_xlabel("east [m]")
-        ax.set_ylabel("north [m]")
-        fig.savefig(ctx.out / "fixedwing_loiter_track.png", dpi=90)
+        ax.set(title="L1 loiter: ground track", xlabel="east [m]", ylabel="north [m]")
+        fig.tight_layout()
+        plots.save(fig, ctx.out / "fixedwing_loiter_track.png", dpi=90)  # tight: no clipping
         plt.close(fig)
-        from robodyn.viz import plots
 
         plots.save(plots.plot_performance(ac), ctx.out / "fixedwing_power.png")
         plots.save(plots.plot_poles(m), ctx.out / "fixedwing_poles.png")

@@ -96,13 +96,15 @@ def _plot(ctx, line_run, far, raw) -> str | None:
         return None
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
     ax[0].semilogy(line_run.t, np.maximum(line_run.position_error, 1e-12))
-    ax[0].set(title="straight line at 0.4 m/s", xlabel="t [s]", ylabel="|r* − r| [m]")
+    ax[0].set(title="straight line at 0.4 m/s", xlabel="t [s]",
+              ylabel="position error |r* − r| [m]")
     ax[1].plot(far.t, far.position_error, label="damped (λ = 0.1)")
     ax[1].plot(raw.t, raw.position_error, "--", label="pseudo-inverse (λ = 0)")
-    ax[1].set(title="unreachable target", xlabel="t [s]", ylabel="|r* − r| [m]")
+    ax[1].set(title="unreachable target", xlabel="t [s]", ylabel="position error |r* − r| [m]")
     ax[1].legend()
     fig.tight_layout()
-    path = ctx.out / "ik_tracking_error.png"
-    fig.savefig(path, dpi=110)
+    from robodyn.viz import plots
+
+    path = plots.save(fig, ctx.out / "ik_tracking_error.png", dpi=110)
     plt.close(fig)
     return str(path)

@@ -107,7 +107,7 @@ def _plots(ctx, circ, wall, runs) -> list[str]:
     for i, name in enumerate(("hind", "front")):
         ax[1].plot(tr.t, F[:, i, 1], label=f"{name} F_z")
         ax[1].plot(tr.t, F[:, i, 0], ls=":", label=f"{name} F_x")
-    ax[1].set(title="simulated contact forces", xlabel="t [s]", ylabel="[N]")
+    ax[1].set(title="simulated contact forces", xlabel="t [s]", ylabel="contact force [N]")
     ax[1].legend(fontsize=7)
     trw = wall.trajectory
     from robodyn.kinematics import frame_pose
@@ -117,11 +117,12 @@ def _plots(ctx, circ, wall, runs) -> list[str]:
     fw = np.maximum(0.0, xh - 0.8) * 1000.0
     ax[2].plot(trw.t, fw, label="wall spring force")
     ax[2].axhline(0.7, color="k", ls="--", label="desired 0.7 N")
-    ax[2].set(title="exercise 3: pushing the wall", xlabel="t [s]", ylabel="[N]")
+    ax[2].set(title="exercise 3: pushing the wall", xlabel="t [s]", ylabel="hand force [N]")
     ax[2].legend()
     fig.tight_layout()
-    p = ctx.out / "legged_exercise3.png"
-    fig.savefig(p, dpi=100)
+    from robodyn.viz import plots
+
+    p = plots.save(fig, ctx.out / "legged_exercise3.png", dpi=100)
     plt.close(fig)
     out.append(str(p))
     if not runs:
@@ -143,31 +144,36 @@ def _plots(ctx, circ, wall, runs) -> list[str]:
     for i, f in enumerate(legged.ANYMAL_FEET):
         ax[1].plot(c.trajectory.t, ratio[:, i], label=f)
     ax[1].axhline(0.6, color="k", ls="--", label="μ = 0.6")
-    ax[1].set(title="friction use ‖F_t‖ / F_n", xlabel="t [s]")
+    ax[1].set(title="friction use ‖F_t‖ / F_n", xlabel="t [s]",
+              ylabel="friction use ‖F_t‖ / F_n [-]")
     ax[1].legend(fontsize=7)
     if "three-legs" in runs:
         r = runs["three-legs"]
         z = np.array([fp(ma, x[: ma.nq], "RH_FOOT")[2, 3] for x in r.trajectory.x])
         ax[2].plot(r.trajectory.t, z * 100, label="RH foot height")
-        ax[2].plot(r.trajectory.t, r.trajectory.signals["contact_force"][:, 3, 2] / 10,
-                   label="RH normal force / 10 [N]")
-        ax[2].set(title="ANYmal on three legs", xlabel="t [s]", ylabel="[cm]")
-        ax[2].legend(fontsize=7)
+        ax[2].set(title="ANYmal on three legs", xlabel="t [s]", ylabel="RH foot height [cm]")
+        right = ax[2].twinx()
+        right.plot(r.trajectory.t, r.trajectory.signals["contact_force"][:, 3, 2], color="C1",
+                   ls="--", label="RH normal force")
+        right.set_ylabel("RH normal force F_n [N]")
+        h1, l1 = ax[2].get_legend_handles_labels()
+        h2, l2 = right.get_legend_handles_labels()
+        ax[2].legend(h1 + h2, l1 + l2, fontsize=7)
     else:
         ax[2].plot(c.trajectory.t, np.abs(c.trajectory.u).max(axis=1))
-        ax[2].set(title="max |τ|", xlabel="t [s]", ylabel="[N m]")
+        ax[2].set(title="max |τ|", xlabel="t [s]", ylabel="largest joint torque |τ| [N m]")
     if walk:
         tw = walk.trajectory
         for f in legged.ANYMAL_FEET:
             z = np.array([fp(ma, x[: ma.nq], f)[2, 3] for x in tw.x])
-            ax[3].plot(tw.t, z * 100, label=f"{f} height [cm]")
+            ax[3].plot(tw.t, z * 100, label=f"{f} height")
         xb = np.array([fp(ma, x[: ma.nq], "base")[0, 3] for x in tw.x])
-        ax[3].plot(tw.t, (xb - xb[0]) * 100, "k", lw=2, label="base x advance [cm]")
-        ax[3].set(title="ANYmal crawl gait", xlabel="t [s]", ylabel="[cm]")
+        ax[3].plot(tw.t, (xb - xb[0]) * 100, "k", lw=2, label="base x advance")
+        ax[3].set(title="ANYmal crawl gait", xlabel="t [s]",
+                  ylabel="foot height, base advance [cm]")
         ax[3].legend(fontsize=7)
     fig.tight_layout()
-    p = ctx.out / "legged_anymal.png"
-    fig.savefig(p, dpi=100)
+    p = plots.save(fig, ctx.out / "legged_anymal.png", dpi=100)
     plt.close(fig)
     out.append(str(p))
     return out

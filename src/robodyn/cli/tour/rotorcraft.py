@@ -57,8 +57,9 @@ def _flight_plot(ctx, name: str, t, x, u, title: str, ref=None) -> str | None:
     ax[2].legend(loc="best", fontsize=7, ncol=3)
     fig.suptitle(title)
     fig.tight_layout()
-    path = ctx.out / name
-    fig.savefig(path, dpi=90)
+    from robodyn.viz import plots
+
+    path = plots.save(fig, ctx.out / name, dpi=90)
     plt.close(fig)
     return str(path)
 
@@ -74,9 +75,17 @@ def _track_plot(ctx, name: str, x, ref) -> str | None:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
+    ax.set_title("circle: flown against the reference")
+    # one scale on all three axes: a 1 cm height transient must not fill the z axis
+    from robodyn.viz import plots
+
+    pts = np.concatenate([x[:, :3], ref[:, :3]])
+    span = float(np.ptp(pts, axis=0).max())
+    for axis in "xyz":
+        plots.min_span(ax, span, axis)
+    ax.set_box_aspect((1.0, 1.0, 1.0))
     ax.legend()
-    path = ctx.out / name
-    fig.savefig(path, dpi=90)
+    path = plots.save(fig, ctx.out / name, dpi=90)
     plt.close(fig)
     return str(path)
 
