@@ -93,39 +93,11 @@ def difference(tree: JointTree, q0, q1) -> np.ndarray:
 def random_configuration(tree: JointTree, rng=None) -> np.ndarray:
     """Uniform within finite limits ([-π, π] unbounded angles, [-1, 1] m unbounded lengths);
     quaternions uniform on S³ (ξ0 ≥ 0)."""
+    from robodyn.model.joints._joint import random_joint
+
     rng = np.random.default_rng(rng)
     q = np.zeros(tree.nq)
     for i, b in enumerate(tree.bodies):
         j, iq = b.joint, tree.idx_q[i]
-        q[iq:iq + j.nq] = _random_joint(j, rng)
+        q[iq:iq + j.nq] = random_joint(j.kind, j.lower, j.upper, rng)
     return q
-
-
-def _uniform(rng, lo, hi, bound):
-    lo = np.where(np.isfinite(lo) & (lo > -1e10), lo, -bound)
-    hi = np.where(np.isfinite(hi) & (hi < 1e10), hi, bound)
-    return rng.uniform(lo, hi)
-
-
-def _quat(rng) -> np.ndarray:
-    x = rng.normal(size=4)
-    x /= np.linalg.norm(x)
-    return x if x[0] >= 0 else -x
-
-
-def _random_joint(j: JointSpec, rng) -> np.ndarray:
-    """One joint's random coordinates (the one Python-level dispatch on the kind)."""
-    k, lo, hi = j.kind, j.lower, j.upper
-    if k == layout.K_FIXED:
-        return np.zeros(0)
-    if k in (layout.K_REVOLUTE, layout.K_HELICAL, layout.K_UNIVERSAL):
-        return _uniform(rng, lo, hi, np.pi)
-    if k in (layout.K_PRISMATIC, layout.K_TRANSLATION):
-        return _uniform(rng, lo, hi, 1.0)
-    if k == layout.K_PLANAR:
-        return _uniform(rng, lo, hi, np.array([1.0, 1.0, np.pi]))
-    if k == layout.K_SPHERICAL:
-        return _quat(rng)
-    if k == layout.K_FREE:
-        return np.concatenate((_uniform(rng, lo[:3], hi[:3], 1.0), _quat(rng)))
-    raise ModelError(f"unknown joint kind {k!r}; the kinds are: " + ", ".join(layout.KIND_NAMES))

@@ -22,15 +22,22 @@ free         r ξ / I_v B_ω   C(ξ), r                 (C_Jᵀ, 0), (0, I)
 
 c_J is zero except: universal (0, θ̇1 θ̇2 (R_bᵀa) × b); planar and free (−ω_J × v_J,lin, 0)
 (the world-frame linear velocity seen from the rotating child frame). Quaternions are
-normalized inside X_J. Each dispatch returns a status: ``OK`` or ``BAD_KIND``.
+normalized inside X_J. Each compiled dispatch (``jcalc``, ``jbias``, ``joint_neutral``,
+``joint_integrate``, ``joint_difference``) returns a status, ``OK`` or ``BAD_KIND``; the
+Python-level ``random_joint`` raises :class:`~robodyn.errors.ModelError`.
+
+Adding a joint type: a ``K_*`` constant (and its names, nq, nv) in :mod:`.layout`, one
+branch in each dispatch below, and its Pinocchio twin in ``tests/joints/_joint_trees.py``.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
+from robodyn.errors import ModelError
 from robodyn.model.joints.layout import (
     BAD_KIND,
     BAD_QUAT,
@@ -55,6 +62,7 @@ from robodyn.model.joints.layout import (
     K_SPHERICAL,
     K_TRANSLATION,
     K_UNIVERSAL,
+    KIND_NAMES,
     OK,
     W_C,
     W_CJ,
@@ -416,3 +424,34 @@ def configuration_op(mi, op, q0, q1, v, dt, out):
         if st != OK:
             return st
     return OK
+
+
+# -- random configurations (Python level: numpy's Generator) -----------------------------------
+def _uniform(rng, lo, hi, bound):
+    lo = np.where(np.isfinite(lo) & (lo > -1e10), lo, -bound)
+    hi = np.where(np.isfinite(hi) & (hi < 1e10), hi, bound)
+    return rng.uniform(lo, hi)
+
+
+def _quat(rng) -> np.ndarray:
+    x = rng.normal(size=4)
+    x /= np.linalg.norm(x)
+    return x if x[0] >= 0 else -x
+
+
+def random_joint(kind: int, lower, upper, rng) -> np.ndarray:
+    """One joint's random coordinates: uniform within finite limits ([-π, π] for unbounded
+    angles, [-1, 1] for unbounded lengths), quaternions uniform on S³ with ξ0 ≥ 0."""
+    if kind == K_FIXED:
+        return np.zeros(0)
+    if kind in (K_REVOLUTE, K_HELICAL, K_UNIVERSAL):
+        return _uniform(rng, lower, upper, np.pi)
+    if kind in (K_PRISMATIC, K_TRANSLATION):
+        return _uniform(rng, lower, upper, 1.0)
+    if kind == K_PLANAR:
+        return _uniform(rng, lower, upper, np.array([1.0, 1.0, np.pi]))
+    if kind == K_SPHERICAL:
+        return _quat(rng)
+    if kind == K_FREE:
+        return np.concatenate((_uniform(rng, lower[:3], upper[:3], 1.0), _quat(rng)))
+    raise ModelError(f"unknown joint kind {kind!r}; the kinds are: " + ", ".join(KIND_NAMES))

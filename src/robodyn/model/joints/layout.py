@@ -42,6 +42,12 @@ N_KINDS = 9
 
 KIND_NAMES = ("fixed", "revolute", "prismatic", "free", "spherical", "planar", "translation",
               "universal", "helical")
+#: names that parse to each kind (URDF, MJCF and Pinocchio spellings)
+KIND_ALIASES = {"fixed": K_FIXED, "revolute": K_REVOLUTE, "continuous": K_REVOLUTE,
+                "hinge": K_REVOLUTE, "prismatic": K_PRISMATIC, "slide": K_PRISMATIC,
+                "free": K_FREE, "floating": K_FREE, "freeflyer": K_FREE,
+                "spherical": K_SPHERICAL, "ball": K_SPHERICAL, "planar": K_PLANAR,
+                "translation": K_TRANSLATION, "universal": K_UNIVERSAL, "helical": K_HELICAL}
 #: (nq, nv) of each kind
 KIND_NQ = (0, 1, 1, 7, 4, 3, 3, 2, 1)
 KIND_NV = (0, 1, 1, 6, 3, 3, 3, 2, 1)

@@ -18,21 +18,13 @@ from robodyn.model.joints import layout as L
 
 __all__ = ["JointSpec", "JointTree", "TreeBody", "from_model", "parse_kind"]
 
-_ALIASES = {"fixed": L.K_FIXED, "revolute": L.K_REVOLUTE, "continuous": L.K_REVOLUTE,
-            "hinge": L.K_REVOLUTE, "prismatic": L.K_PRISMATIC, "slide": L.K_PRISMATIC,
-            "free": L.K_FREE, "floating": L.K_FREE, "freeflyer": L.K_FREE,
-            "spherical": L.K_SPHERICAL, "ball": L.K_SPHERICAL, "planar": L.K_PLANAR,
-            "translation": L.K_TRANSLATION, "universal": L.K_UNIVERSAL,
-            "helical": L.K_HELICAL}
-
-
 def parse_kind(kind) -> int:
     """The ``K_*`` kind of a name or integer; unknown ones raise :class:`ModelError`."""
     if isinstance(kind, str):
-        k = _ALIASES.get(kind.lower())
+        k = L.KIND_ALIASES.get(kind.lower())
         if k is None:
             raise ModelError(f"unknown joint kind {kind!r}; choose one of: "
-                             + ", ".join(sorted(_ALIASES)))
+                             + ", ".join(sorted(L.KIND_ALIASES)))
         return k
     k = int(kind)
     if not 0 <= k < L.N_KINDS:
