@@ -6,14 +6,36 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from robodyn.errors import NonFiniteError, ShapeError
+from robodyn.errors import InputError, NonFiniteError, ShapeError
 
-__all__ = ["as_array", "as_batch"]
+__all__ = ["as_array", "as_batch", "to_float"]
 
 
 def _fmt(tail: Sequence[int | None]) -> str:
     inner = ", ".join("n" if t is None else str(t) for t in tail)
     return f"(..., {inner})" if tail else "(...)"
+
+
+def to_float(x, name: str) -> np.ndarray:
+    """``x`` as a float64 array: numbers and booleans convert; complex values raise
+    :class:`InputError` (never silently cut to their real part), text and other objects
+    :class:`ShapeError`, both naming ``name``."""
+    if type(x) is np.ndarray and x.dtype == np.float64:
+        return x
+    try:
+        a = np.asarray(x)
+        kind = a.dtype.kind
+        if kind == "c":
+            raise InputError(f"{name} must be real, got complex values ({a.dtype})")
+        if kind not in "fiub":  # text, bytes, objects (which may still hold numbers)
+            if kind in "USV":
+                raise TypeError(f"{a.dtype} data")
+            return np.asarray(a.astype(np.float64))
+        return a.astype(np.float64, copy=False)
+    except (TypeError, ValueError, OverflowError) as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise ShapeError(f"{name} must be a numeric array, got {type(x).__name__}") from exc
 
 
 def as_array(x, name: str, tail: Sequence[int | None] = (), *, finite: bool = True) -> np.ndarray:
@@ -22,10 +44,7 @@ def as_array(x, name: str, tail: Sequence[int | None] = (), *, finite: bool = Tr
     ``None`` in ``tail`` accepts any length. Raises :class:`ShapeError` or
     :class:`NonFiniteError` naming ``name``.
     """
-    try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(f"{name} must be a numeric array, got {type(x).__name__}") from exc
+    a = to_float(x, name)
     k = len(tail)
     if a.ndim < k or any(t is not None and s != t for s, t in zip(a.shape[a.ndim - k :], tail)):
         raise ShapeError(f"{name} must have shape {_fmt(tail)}, got {a.shape}")

@@ -23,6 +23,7 @@ import numba
 import numpy as np
 from numba import types
 
+from robodyn._checks import to_float
 from robodyn.dynamics._spatial import plan
 from robodyn.errors import InputError, NonFiniteError, NotOnManifoldError, ShapeError
 from robodyn.model.model import Model
@@ -100,10 +101,7 @@ def raise_status(status: int, names: tuple[str, ...]) -> None:
 def arr(x, name: str, tail: tuple[int, ...]) -> np.ndarray:
     """x as a float64 array with trailing dims ``tail`` (finiteness is checked in the kernel)."""
     if not (type(x) is ND and x.dtype is F8):
-        try:
-            x = np.asarray(x, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise ShapeError(f"{name} must be a numeric array, got {type(x).__name__}") from exc
+        x = to_float(x, name)
     k = len(tail)
     if x.ndim < k or x.shape[x.ndim - k :] != tail:
         want = ", ".join(map(str, tail))
@@ -125,6 +123,10 @@ def flatten(items: list[tuple[np.ndarray, str, tuple[int, ...]]]):
         desc = ", ".join(f"{n} {a.shape}" for a, n, _ in items)
         raise ShapeError(f"leading (batch) dimensions do not broadcast: {desc}") from None
     B = math.prod(bshape)
+    if B == 0:  # no state reaches the kernel, which checks finiteness: check here
+        for a, name, _ in items:
+            if not np.isfinite(a).all():
+                raise NonFiniteError(f"{name} contains NaN or infinity")
     out = []
     for (a, _, t), s in zip(items, shapes):
         n = math.prod(t)

@@ -252,9 +252,12 @@ def copy_out(res: np.ndarray, out) -> np.ndarray:
     """Copy a computed ``res`` into ``out`` (same shape) and return it, or return ``res``."""
     if out is None:
         return res
-    if not (isinstance(out, ND) and out.shape == res.shape and out.flags.writeable):
-        raise ShapeError(f"out must be a writable array of shape {res.shape}, "
-                         f"got {getattr(out, 'shape', type(out).__name__)}")
+    if not (isinstance(out, ND) and out.shape == res.shape and out.dtype == F64
+            and out.flags.writeable):
+        got = (f"a {'' if out.flags.writeable else 'read-only '}{out.dtype} array of shape "
+               f"{out.shape}" if isinstance(out, ND) else type(out).__name__)
+        raise ShapeError(f"out must be a writable float64 array of shape {res.shape}, "
+                         f"got {got}")
     out[...] = res
     return out
 

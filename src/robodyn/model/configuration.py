@@ -7,10 +7,13 @@ r(t + dt) = r + I_v dt.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from robodyn import spatial
 from robodyn._checks import as_array
+from robodyn.errors import InputError, NonFiniteError, ShapeError
 from robodyn.model.joint import JointType
 from robodyn.model.model import Model
 
@@ -71,12 +74,30 @@ def random_configuration(model: Model, rng=None, size=None) -> np.ndarray:
     return q
 
 
+def _batch(a: np.ndarray, na: str, b: np.ndarray, nb: str) -> tuple[int, ...]:
+    """The broadcast batch shape of two arguments, or ShapeError naming both."""
+    try:
+        return np.broadcast_shapes(a.shape[:-1], b.shape[:-1])
+    except ValueError:
+        raise ShapeError(f"the batch dimensions of {na} {a.shape} and {nb} {b.shape} do not "
+                         "broadcast") from None
+
+
 def integrate(model: Model, q, v, dt: float = 1.0) -> np.ndarray:
     """q ⊕ v·dt on the configuration manifold, batched over leading dims."""
     q = as_array(q, "q", (model.nq,))
     v = as_array(v, "v", (model.nv,))
-    dt = float(dt)
-    shape = np.broadcast_shapes(q.shape[:-1], v.shape[:-1])
+    try:
+        dt = float(dt)
+    except (TypeError, ValueError):
+        raise InputError(f"dt must be a real number, got {dt!r}") from None
+    if not math.isfinite(dt):
+        raise NonFiniteError(f"dt must be finite, got {dt!r}")
+    shape = _batch(q, "q", v, "v")
+    with np.errstate(over="ignore"):
+        if not np.isfinite(v * dt).all():
+            raise NonFiniteError(f"v * dt overflows (max |v| = {np.abs(v).max():.3g}, "
+                                 f"dt = {dt:g})")
     out = np.array(np.broadcast_to(q, (*shape, model.nq)))
     v = np.broadcast_to(v, (*shape, model.nv))
     qi, vi = _scalar_mask(model)
@@ -84,7 +105,7 @@ def integrate(model: Model, q, v, dt: float = 1.0) -> np.ndarray:
     for iq, iv in _free_slices(model):
         out[..., iq : iq + 3] += v[..., iv : iv + 3] * dt
         dxi = spatial.rotvec_to_quat(v[..., iv + 3 : iv + 6] * dt)
-        xi = spatial.quat_multiply(out[..., iq + 3 : iq + 7], dxi)
+        xi = spatial.quat_multiply(spatial.quat_normalize(out[..., iq + 3 : iq + 7]), dxi)
         xi /= np.linalg.norm(xi, axis=-1, keepdims=True)
         out[..., iq + 3 : iq + 7] = xi
     return out
@@ -94,13 +115,14 @@ def difference(model: Model, q0, q1) -> np.ndarray:
     """v with integrate(q0, v, 1) = q1: joint differences, base Δr and log(ξ0⁻¹ ⊗ ξ1)."""
     q0 = as_array(q0, "q0", (model.nq,))
     q1 = as_array(q1, "q1", (model.nq,))
-    shape = np.broadcast_shapes(q0.shape[:-1], q1.shape[:-1])
+    shape = _batch(q0, "q0", q1, "q1")
     out = np.zeros((*shape, model.nv))
     qi, vi = _scalar_mask(model)
     out[..., vi] = q1[..., qi] - q0[..., qi]
     for iq, iv in _free_slices(model):
         out[..., iv : iv + 3] = q1[..., iq : iq + 3] - q0[..., iq : iq + 3]
-        rel = spatial.quat_multiply(spatial.quat_conjugate(q0[..., iq + 3 : iq + 7]),
-                                    q1[..., iq + 3 : iq + 7])
+        rel = spatial.quat_multiply(
+            spatial.quat_conjugate(spatial.quat_normalize(q0[..., iq + 3 : iq + 7])),
+            spatial.quat_normalize(q1[..., iq + 3 : iq + 7]))
         out[..., iv + 3 : iv + 6] = spatial.quat_to_rotvec(rel)
     return out

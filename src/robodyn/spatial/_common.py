@@ -11,6 +11,9 @@ from robodyn.errors import InputError, NotOnManifoldError, SingularityError
 
 ROT_TOL = 1e-6  # default tolerance on max |C^T C - I| for rotation-matrix arguments
 QUAT_ZERO = 1e-10  # quaternions with a smaller norm are rejected as zero
+QUAT_HUGE = 1e150  # quaternions with a larger norm are rejected (|ξ|² would overflow)
+ROTVEC_MAX = 1e15  # rotation angles beyond this [rad] are rejected: at |θ| = 1e15 adjacent
+# float64 angles differ by 0.125 rad, so the rotation they name is not defined
 _I3 = np.eye(3)
 _I3_FLAT = _I3.reshape(9)
 
@@ -91,7 +94,17 @@ def quat_arg(q, name: str) -> tuple[np.ndarray, np.ndarray]:
         n2 = np.einsum("...i,...i->...", q, q)
     if not np.all(n2 > QUAT_ZERO**2):
         raise NotOnManifoldError(f"{name} is a zero quaternion (norm below {QUAT_ZERO:g})")
+    if not np.all(n2 < QUAT_HUGE**2):
+        raise NotOnManifoldError(f"{name} has a norm above {QUAT_HUGE:g} (normalize it first)")
     return q, n2
+
+
+def check_angle(th, name: str = "rotation vector") -> None:
+    """InputError when a rotation angle |φ| (a float or an array of them) exceeds ROTVEC_MAX."""
+    if not np.all(th <= ROTVEC_MAX):
+        big = float(np.max(th))
+        raise InputError(f"{name} has |φ| = {big:.3g} rad, above {ROTVEC_MAX:g} rad: the "
+                         "angle is beyond float64 resolution (reduce it modulo 2π)")
 
 
 def raise_singular(mask: np.ndarray, what: str) -> None:

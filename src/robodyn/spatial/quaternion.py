@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
-from robodyn.spatial._common import ROT_TOL, quat_arg, rotmat_arg
+from robodyn.spatial._common import ROT_TOL, ROTVEC_MAX, check_angle, quat_arg, rotmat_arg
 
 __all__ = [
     "quat_conjugate",
@@ -126,9 +126,12 @@ def _exp(phi: np.ndarray) -> np.ndarray:
     if phi.ndim == 1:
         x, y, z = phi.tolist()
         th = math.sqrt(x * x + y * y + z * z)
+        if not th <= ROTVEC_MAX:
+            check_angle(th)
         k = 0.5 if th == 0.0 else math.sin(0.5 * th) / th
         return np.array((math.cos(0.5 * th), k * x, k * y, k * z))
     th = np.sqrt(np.einsum("...i,...i->...", phi, phi))
+    check_angle(th)
     zero = th == 0.0
     k = np.where(zero, 0.5, np.sin(0.5 * th) / np.where(zero, 1.0, th))
     return np.concatenate((np.cos(0.5 * th)[..., None], k[..., None] * phi), axis=-1)

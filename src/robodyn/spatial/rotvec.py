@@ -15,6 +15,7 @@ from robodyn.spatial._common import (
     _I3_FLAT,
     ROT_TOL,
     SKEW_MAP,
+    check_angle,
     quat_arg,
     raise_singular,
     rotmat_arg,
@@ -144,6 +145,7 @@ def _coefficients(phi: np.ndarray, inverse: bool) -> tuple[np.ndarray, np.ndarra
     """θ² and the coefficients (a, b) of J_l = I + a Φ + b Φ², or (-½, c) of J_l⁻¹."""
     th2 = np.einsum("...i,...i->...", phi, phi)
     th = np.sqrt(th2)
+    check_angle(th)
     small = th < _SERIES
     ths = np.where(small, 1.0, th)
     if not inverse:

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn.errors import NotOnManifoldError
 from robodyn.spatial._common import ROT_TOL, SKEW_MAP, rotmat_arg
 from robodyn.spatial.quaternion import _exp, _from_rotmat, _log, _to_rotmat
 from robodyn.spatial.rotvec import so3_jacobian
@@ -29,6 +30,9 @@ __all__ = [
     "transform_point",
     "twist_to_matrix",
 ]
+
+
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
 
 
 def _build(C: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -64,8 +68,11 @@ def transform_compose(T1: ArrayLike, T2: ArrayLike) -> np.ndarray:
     return as_array(T1, "T1", (4, 4)) @ as_array(T2, "T2", (4, 4))
 
 
-def transform_inverse(T: ArrayLike) -> np.ndarray:
+def transform_inverse(T: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) -> np.ndarray:
     """T_BA = T_AB⁻¹ = [[C^T, -C^T r], [0, 1]].
+
+    ``check``: NotOnManifoldError if the rotation block is not in SO(3) within ``tol`` or
+    the last row is not (0, 0, 0, 1) (the formula holds for rigid transforms only).
 
     >>> from robodyn.spatial import rotz
     >>> T = homogeneous(rotz(np.pi / 2), [1.0, 0.0, 0.0])
@@ -73,6 +80,11 @@ def transform_inverse(T: ArrayLike) -> np.ndarray:
     True
     """
     T = as_array(T, "T", (4, 4))
+    if check:
+        rotmat_arg(T[..., :3, :3], "T[..., :3, :3]", True, tol)
+        if not (T[..., 3, :] == _LAST_ROW).all():
+            raise NotOnManifoldError("T is not a homogeneous transform: its last row must be "
+                                     "(0, 0, 0, 1)")
     Ct = np.swapaxes(T[..., :3, :3], -1, -2)
     return _build(Ct, -(Ct @ T[..., :3, 3:4])[..., 0])
 

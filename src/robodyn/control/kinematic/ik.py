@@ -196,6 +196,22 @@ _STATUS = {1: (NonFiniteError, "q0 contains NaN or infinity"),
                                    "(|CᵀC − I| > 1e-6 or det C <= 0)")}
 
 
+def _check_empty_batch(T: np.ndarray, q0: np.ndarray) -> None:
+    """The kernel's checks (statuses 1–4) for arguments of an empty batch."""
+    from robodyn.spatial._common import rotmat_arg
+
+    if not np.isfinite(q0).all():
+        _raise(1)
+    if not np.isfinite(T).all():
+        _raise(2)
+    if T.size and not (T[:, 3, :] == (0.0, 0.0, 0.0, 1.0)).all():
+        _raise(3)
+    try:
+        rotmat_arg(T[:, :3, :3], "target")
+    except NotOnManifoldError:
+        _raise(4)
+
+
 def _raise(st: int):
     cls, msg = _STATUS[int(st)]
     raise cls(msg)
@@ -291,6 +307,8 @@ def _solve_general(c, ic, fs, target, q0, args, rng, mode, nq) -> IKResult:
     q0a = ic.neutral if q0 is None else as_array(q0, "q0", (nq,), finite=False)
     shape = np.broadcast_shapes(batch, q0a.shape[:-1])
     n = int(np.prod(shape))
+    if n == 0:  # nothing reaches the kernel, which checks the values: check them here
+        _check_empty_batch(T, q0a)
     if shape != batch:
         T = np.ascontiguousarray(np.broadcast_to(T.reshape(*batch, 4, 4),
                                                  (*shape, 4, 4)).reshape(-1, 4, 4))
