@@ -49,8 +49,9 @@ def test_unknown_frame_lists_every_frame_and_ee_first(capsys):
 
     assert main(["fk", "panda", "--frame", "tool"]) == 2
     err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1                    # still a one-line error
     assert "…" not in err and "..." not in err
-    assert "operational frames: ee" in err
+    assert "operational frames: ee;" in err
     for name in rd.models.panda().frame_names:
         assert name in err
 

@@ -41,8 +41,8 @@ def _frame(model, name: str | None) -> str:
 
         close = difflib.get_close_matches(name, model.frame_names, n=3)
         hint = f"; did you mean {', '.join(map(repr, close))}?" if close else ""
-        raise InputError(f"unknown frame {name!r}{hint}\n  operational frames: "
-                         f"{', '.join(ops) or '(none)'}\n  bodies and joints: {', '.join(rest)}")
+        raise InputError(f"unknown frame {name!r}{hint}; operational frames: "
+                         f"{', '.join(ops) or '(none)'}; bodies and joints: {', '.join(rest)}")
     return name
 
 
