@@ -44,8 +44,10 @@ def test_rnea_equals_m_a_plus_b_plus_g(model, states):
     b = rd.coriolis_centrifugal(model, q, u)
     g = rd.gravity_forces(model, q)
     lhs = np.einsum("nij,nj->ni", M, ud) + b + g
-    assert_rel(rd.rnea(model, q, u, ud, damping=False), lhs, 1e-11, "M a + b + g")
-    assert_rel(rd.rnea(model, q, u, ud), lhs - rd.passive_forces(model, u), 1e-11, "+ D v")
+    assert_rel(rd.rnea(model, q, u, ud), lhs, 1e-11, "M a + b + g (the default)")
+    assert_rel(rd.rnea(model, q, u, ud, damping=False), lhs, 1e-11, "damping=False (old name)")
+    assert_rel(rd.rnea(model, q, u, ud, passive=True), lhs - rd.passive_forces(model, u), 1e-11,
+               "+ D v")
     assert_rel(rd.nonlinear_effects(model, q, u), b + g, 1e-12, "nle")
     assert np.abs(model.armature).max() > 0 and np.abs(model.damping).max() > 0
 
@@ -58,11 +60,18 @@ def test_gravity_is_rnea_at_rest(model, states):
 
 def test_aba_inverts_rnea(model, states):
     q, u, ud, tau = states
-    for damping in (True, False):
-        a = rd.aba(model, q, u, tau, damping=damping)
-        assert_rel(rd.rnea(model, q, u, a, damping=damping), tau, 1e-10, "rnea(aba)")
-        t = rd.rnea(model, q, u, ud, damping=damping)
-        assert_rel(rd.aba(model, q, u, t, damping=damping), ud, 1e-8, "aba(rnea)")
+    for passive in (True, False):
+        a = rd.aba(model, q, u, tau, passive=passive)
+        assert_rel(rd.rnea(model, q, u, a, passive=passive), tau, 1e-10, "rnea(aba)")
+        t = rd.rnea(model, q, u, ud, passive=passive)
+        assert_rel(rd.aba(model, q, u, t, passive=passive), ud, 1e-8, "aba(rnea)")
+    # the default is the rigid-body dynamics: aba inverts the default rnea, and the damped
+    # accelerations differ by M⁻¹ (−D u)
+    a = rd.aba(model, q, u, tau)
+    assert_rel(rd.rnea(model, q, u, a), tau, 1e-10, "default rnea(default aba)")
+    M = rd.mass_matrix(model, q)
+    da = np.linalg.solve(M, rd.passive_forces(model, u)[..., None])[..., 0]
+    assert_rel(rd.aba(model, q, u, tau, passive=True) - a, da, 1e-8, "passive: M⁻¹ τ_passive")
 
 
 def test_mass_matrix_spd_and_inverse(model, states):

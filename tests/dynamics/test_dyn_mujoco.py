@@ -108,8 +108,9 @@ def test_mass_matrix_bias_passive(twins):
     assert_rel(rd.mass_matrix(model, q), np.array(M_ref), what="M (with armature)")
     assert_rel(rd.nonlinear_effects(model, q, u), np.array(bias), what="qfrc_bias = b + g")
     assert_rel(rd.passive_forces(model, u), np.array(passive), what="qfrc_passive = −D q̇")
-    assert_rel(rd.rnea(model, q, u, ud, damping=False), np.array(rne), what="mj_rne")
-    assert_rel(rd.rnea(model, q, u, ud), np.array(rne) - np.array(passive), what="rnea + D q̇")
+    assert_rel(rd.rnea(model, q, u, ud), np.array(rne), what="mj_rne (the default: rigid body)")
+    assert_rel(rd.rnea(model, q, u, ud, passive=True), np.array(rne) - np.array(passive),
+               what="rnea + D q̇")
 
 
 def test_forward_dynamics(twins):
@@ -120,4 +121,5 @@ def test_forward_dynamics(twins):
         d.qpos[:], d.qvel[:], d.qfrc_applied[:] = q[k], u[k], tau[k]
         mujoco.mj_forward(m, d)
         acc.append(d.qacc.copy())
-    assert_rel(rd.aba(model, q, u, tau), np.array(acc), what="aba vs qacc (damping on)")
+    assert_rel(rd.aba(model, q, u, tau, passive=True), np.array(acc),
+               what="aba vs qacc (damping on)")

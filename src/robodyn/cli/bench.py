@@ -139,17 +139,17 @@ def _dynamics(quick: bool) -> tuple[list, list[str]]:
     m, pm, pd = _panda_pin()
     rng = np.random.default_rng(2)
     q, v, a = (rng.uniform(-1, 1, m.nq) for _ in range(3))
-    tau = rd.rnea(m, q, v, a, damping=False)   # Pinocchio's RNEA/ABA have no joint damping
+    tau = rd.rnea(m, q, v, a)   # the rigid-body dynamics, as Pinocchio's (no joint damping)
     close = lambda x, y: np.allclose(x, y, atol=1e-8)  # noqa: E731
 
     def same_M(ours, upper):  # Pinocchio's CRBA fills the upper triangle only
         return close(ours, np.triu(upper) + np.triu(upper, 1).T)
 
-    return [("pinocchio", "RNEA (Panda)", lambda: rd.rnea(m, q, v, a, damping=False),
+    return [("pinocchio", "RNEA (Panda)", lambda: rd.rnea(m, q, v, a),
              lambda: pin.rnea(pm, pd, q, v, a), close),
             ("pinocchio", "CRBA M(q) (Panda)", lambda: rd.mass_matrix(m, q),
              lambda: pin.crba(pm, pd, q), same_M),
-            ("pinocchio", "ABA (Panda)", lambda: rd.aba(m, q, v, tau, damping=False),
+            ("pinocchio", "ABA (Panda)", lambda: rd.aba(m, q, v, tau),
              lambda: pin.aba(pm, pd, q, v, tau), close)], []
 
 

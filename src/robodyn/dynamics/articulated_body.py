@@ -1,10 +1,10 @@
 """Forward dynamics by the articulated-body algorithm.
 
-    q̈ = M(q)⁻¹ (τ − D q̇ − b(q, q̇) − g(q) + Σ_i J_iᵀ F_ext,i)
+    q̈ = M(q)⁻¹ (τ − b(q, q̇) − g(q) + Σ_i J_iᵀ F_ext,i)      (− D q̇ with ``passive=True``)
 
 computed in O(n) without forming M: articulated inertias from the leaves to the
 root, accelerations from the root to the leaves. It inverts :func:`rnea` exactly
-(same damping and external-wrench conventions).
+(same ``passive`` and external-wrench conventions).
 """
 
 from __future__ import annotations
@@ -38,12 +38,14 @@ _BASE = USE_V | USE_A | USE_GRAVITY  # USE_V / USE_A: check v and tau for finite
 _DAMPED = _BASE | USE_DAMPING
 
 
-def aba(model: Model, q, v, tau, f_ext=None, *, damping: bool = True) -> np.ndarray:
-    """Forward dynamics: the accelerations a (..., nv) with M a + b + g + D v = τ + Σ J_iᵀ F_ext,i.
+def aba(model: Model, q, v, tau, f_ext=None, *, passive: bool = False,
+        damping: bool | None = None) -> np.ndarray:
+    """Forward dynamics: the accelerations a (..., nv) with M a + b + g = τ + Σ J_iᵀ F_ext,i.
 
     q (..., nq), v and tau (..., nv); ``f_ext`` optional (..., nb, 6) wrenches
-    (f, n) on each body in world coordinates at the body origin; ``damping=False``
-    ignores the joint viscous damping.
+    (f, n) on each body in world coordinates at the body origin; ``passive=True``
+    also applies the joint viscous damping, M a + b + g + D v = τ + Σ J_iᵀ F_ext,i
+    (``damping=`` is the former name of ``passive=``).
 
     >>> import robodyn as rd
     >>> b = rd.ModelBuilder("slider")
@@ -55,15 +57,15 @@ def aba(model: Model, q, v, tau, f_ext=None, *, damping: bool = True) -> np.ndar
         c = model.__dict__[_KEY]
     except (KeyError, AttributeError):
         c = _cache(model)
+    mode = _DAMPED if (passive if damping is None else damping) else _BASE
     if (f_ext is None and type(q) is _ND is type(v) is type(tau)
             and q.dtype is F8 is v.dtype is tau.dtype and q.shape == c.qs
             and v.shape == tau.shape == c.vs):
         out = _empty(c.nv)
-        st = _aba1(c.P, q, v, tau, out, _DAMPED if damping else _BASE)
+        st = _aba1(c.P, q, v, tau, out, mode)
         if st:
             _raise(st, _NAMES)
         return out
-    mode = _DAMPED if damping else _BASE
     items = [(_arr(q, "q", c.qs), "q", c.qs), (_arr(v, "v", c.vs), "v", c.vs),
              (_arr(tau, "tau", c.vs), "tau", c.vs)]
     if f_ext is not None:

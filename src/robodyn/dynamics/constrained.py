@@ -126,7 +126,8 @@ def _nonzero_rows(J: np.ndarray) -> np.ndarray:
 def constrained_forward_dynamics(model: Model, q, v, tau, contact_frames,
                                  baumgarte: tuple[float, float] = (0.0, 0.0), *,
                                  anchors=None, axes: str = "xyz", f_ext=None,
-                                 damping: bool = True) -> tuple[np.ndarray, np.ndarray]:
+                                 passive: bool = False, damping: bool | None = None,
+                                 ) -> tuple[np.ndarray, np.ndarray]:
     """(u̇ (nv,), F_c (n_c, len(axes))): forward dynamics with the contact points held.
 
     Solves the KKT system of the module docstring for one state. ``baumgarte``
@@ -135,7 +136,8 @@ def constrained_forward_dynamics(model: Model, q, v, tau, contact_frames,
     (default: where they are, so only the velocity drift is corrected);
     ``axes`` picks the constrained world axes ("xyz": point contacts, "xz": a
     planar robot's); F_c are the forces the environment exerts on the robot, in
-    world coordinates; ``f_ext`` and ``damping`` as in :func:`aba`.
+    world coordinates; ``f_ext`` and ``passive`` (joint damping, off by default) as in
+    :func:`aba`.
 
     >>> import numpy as np, robodyn as rd
     >>> m = rd.models.pendulum(length=1.0, mass=2.0)   # held horizontal by its tip: F = m g up
@@ -151,7 +153,7 @@ def constrained_forward_dynamics(model: Model, q, v, tau, contact_frames,
     frames = _frames(contact_frames)
     J, Jdv, r = contact_kinematics(model, q, v, frames, axes)
     rows = _axes(axes)
-    a0 = aba(model, q, v, tau, f_ext, damping=damping)
+    a0 = aba(model, q, v, tau, f_ext, passive=passive if damping is None else damping)
     gamma = -Jdv
     if kd:
         gamma -= kd * (J @ v)

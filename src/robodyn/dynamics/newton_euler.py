@@ -1,11 +1,12 @@
 """Inverse dynamics by the recursive Newton-Euler algorithm, and its by-products.
 
-    τ = M(q) q̈ + b(q, q̇) + g(q) + D q̇ − Σ_i J_iᵀ F_ext,i
+    τ = M(q) q̈ + b(q, q̇) + g(q) − Σ_i J_iᵀ F_ext,i        (+ D q̇ with ``passive=True``)
 
 ``M``, ``b`` (Coriolis and centrifugal) and ``g`` (gravity) are the rigid-body
-terms, joint armature included in M; ``D q̇`` is the joint viscous damping
-(``model.damping``), a passive force τ_passive = −D q̇ that the actuators must
-overcome (``damping=False`` leaves it out); F_ext,i = (f, n) is an external
+terms, joint armature included in M, as in the lecture, Pinocchio, RBDL and
+MuJoCo's ``mj_rne``; ``D q̇`` is the joint viscous damping (``model.damping``), a
+passive force τ_passive = −D q̇ that the actuators must overcome, added only with
+``passive=True`` (the simulator always includes it); F_ext,i = (f, n) is an external
 wrench on body i, expressed in world coordinates and acting at body i's origin,
 and J_i = [J_P; J_R] the body origin's world-aligned geometric Jacobian.
 """
@@ -94,13 +95,16 @@ def _general(model: Model, q, v, a, f_ext, mode: int, wrench: bool = False):
     return W if wrench else tau
 
 
-def rnea(model: Model, q, v, a, f_ext=None, *, damping: bool = True) -> np.ndarray:
-    """Inverse dynamics: τ = M(q) a + b(q, v) + g(q) + D v − Σ_i J_iᵀ F_ext,i.
+def rnea(model: Model, q, v, a, f_ext=None, *, passive: bool = False,
+         damping: bool | None = None) -> np.ndarray:
+    """Inverse dynamics: τ = M(q) a + b(q, v) + g(q) − Σ_i J_iᵀ F_ext,i (rigid body).
 
     q (..., nq), v and a (..., nv) (u and u̇ for a floating base: world-frame
     linear, body-frame angular); ``f_ext`` optional (..., nb, 6) wrenches (f, n)
-    on each body, world coordinates, at the body origin. ``damping=False``
-    drops the viscous joint damping D = diag(model.damping). Returns τ (..., nv).
+    on each body, world coordinates, at the body origin. ``passive=True`` adds
+    the viscous joint damping D v, D = diag(model.damping), that the actuators
+    must also overcome (``damping=`` is the former name of ``passive=``).
+    Returns τ (..., nv).
 
     >>> import numpy as np, robodyn as rd
     >>> b = rd.ModelBuilder("pendulum")
@@ -114,15 +118,16 @@ def rnea(model: Model, q, v, a, f_ext=None, *, damping: bool = True) -> np.ndarr
         c = model.__dict__[_KEY]
     except (KeyError, AttributeError):
         c = _cache(model)
+    mode = _RNEA if (passive if damping is None else damping) else _RNEA_ND
     if (f_ext is None and type(q) is _ND is type(v) is type(a)
             and q.dtype is F8 is v.dtype is a.dtype and q.shape == c.qs
             and v.shape == a.shape == c.vs):
         tau = _empty(c.nv)
-        st = _rnea1(c.P, q, v, a, tau, _RNEA if damping else _RNEA_ND)
+        st = _rnea1(c.P, q, v, a, tau, mode)
         if st:
             _raise(st, _NAMES)
         return tau
-    return _general(model, q, v, a, f_ext, _RNEA if damping else _RNEA_ND)
+    return _general(model, q, v, a, f_ext, mode)
 
 
 def gravity_forces(model: Model, q) -> np.ndarray:
@@ -210,7 +215,7 @@ def passive_forces(model: Model, v) -> np.ndarray:
     """Viscous joint damping as a generalized force, τ_passive = −D v, shape (..., nv).
 
     With it the equations of motion read M a + b + g = τ + τ_passive; ``rnea``
-    and ``aba`` include it unless called with ``damping=False``.
+    and ``aba`` include it only when called with ``passive=True``.
 
     >>> import robodyn as rd
     >>> b = rd.ModelBuilder("damped")

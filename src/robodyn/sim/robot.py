@@ -270,11 +270,11 @@ class RobotSystem:
                 frames = [fr for fr, a in zip(h.frames, h.active) if a]
                 a, _ = constrained_forward_dynamics(self.model, q, v, tau, frames, h.baumgarte,
                                                     anchors=h.anchors[h.active], axes=h.axes,
-                                                    f_ext=fext, damping=self.damping)
+                                                    f_ext=fext, passive=self.damping)
             else:
-                a = aba(self.model, q, v, tau, fext, damping=self.damping)
+                a = aba(self.model, q, v, tau, fext, passive=self.damping)
         else:
-            a = aba(self.model, q, v, tau, fext, damping=self.damping)
+            a = aba(self.model, q, v, tau, fext, passive=self.damping)
         out = np.empty((*x.shape[:-1], self.ndx))
         out[..., : self.nv] = v
         out[..., self.nv :] = a
@@ -338,7 +338,7 @@ class RobotSystem:
                 frames = [h.frames[i] for i in idx]
                 _, F = constrained_forward_dynamics(self.model, q, v, tau, frames, h.baumgarte,
                                                     anchors=h.anchors[idx], axes=h.axes,
-                                                    f_ext=fext, damping=self.damping)
+                                                    f_ext=fext, passive=self.damping)
                 fn = F @ n_rows
                 if not h.release or fn.min() >= -h.force_tol:
                     forces[idx] = F
