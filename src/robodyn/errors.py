@@ -21,6 +21,7 @@ __all__ = [
     "InputError",
     "ModelError",
     "ModelFileError",
+    "ModelWarning",
     "NonFiniteError",
     "NotOnManifoldError",
     "RobodynError",
@@ -57,6 +58,11 @@ class ModelError(RobodynError):
 
 class ModelFileError(ModelError):
     """A model file cannot be read or parsed safely."""
+
+
+class ModelWarning(UserWarning):
+    """A model loads but describes something physically doubtful (an inertia that violates
+    the triangle inequality); the loaders' ``strict=True`` turns it into a ModelFileError."""
 
 
 class UnknownNameError(ModelError, LookupError):

@@ -9,7 +9,23 @@ import numpy as np
 from robodyn._checks import as_array
 from robodyn.errors import InputError, ModelError
 
-__all__ = ["Inertia"]
+__all__ = ["MAX_VALUE", "Inertia"]
+
+MAX_VALUE = 1e30
+"""Largest mass [kg], CoM coordinate [m] or inertia entry [kg m²] accepted: beyond it the
+sums and products of the dynamics could overflow."""
+
+
+def _eigvalsh(I: np.ndarray) -> np.ndarray:
+    """Ascending eigenvalues of a symmetric 3x3 matrix, scaled so that LAPACK never sees
+    entries near overflow."""
+    s = float(np.abs(I).max())
+    if s == 0.0:
+        return np.zeros(3)
+    try:
+        return np.linalg.eigvalsh(I / s) * s
+    except np.linalg.LinAlgError as exc:  # pragma: no cover - finite symmetric input
+        raise ModelError(f"the inertia tensor's eigenvalues cannot be computed: {exc}") from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -27,16 +43,27 @@ class Inertia:
     inertia: np.ndarray
 
     def __post_init__(self):
-        m = float(self.mass)
-        if not np.isfinite(m) or m < 0.0:
-            raise ModelError(f"mass must be finite and non-negative, got {self.mass!r}")
-        com = as_array(self.com, "com", (3,)).reshape(3).copy()
-        I = as_array(self.inertia, "inertia", (3, 3)).reshape(3, 3).copy()
+        try:
+            m = float(self.mass)
+        except (TypeError, ValueError):
+            raise ModelError(f"mass must be a real number, got {self.mass!r}") from None
+        if not np.isfinite(m) or m < 0.0 or m > MAX_VALUE:
+            raise ModelError(f"mass must be finite, non-negative and at most {MAX_VALUE:g}, "
+                             f"got {self.mass!r}")
+        try:
+            com = as_array(self.com, "com", (3,)).reshape(3).copy()
+            I = as_array(self.inertia, "inertia", (3, 3)).reshape(3, 3).copy()
+        except InputError as exc:
+            raise ModelError(str(exc)) from None
+        big = max(float(np.abs(com).max()), float(np.abs(I).max()))
+        if big > MAX_VALUE:
+            raise ModelError(f"com and inertia entries must be at most {MAX_VALUE:g} in "
+                             f"magnitude, got {big:g}")
         scale = max(1.0, float(np.abs(I).max()))
         if np.abs(I - I.T).max() > 1e-9 * scale:
             raise ModelError(f"inertia tensor must be symmetric, got {I.tolist()}")
-        I = 0.5 * (I + I.T)
-        if np.linalg.eigvalsh(I).min() < -1e-9 * scale:
+        I = 0.5 * I + 0.5 * I.T
+        if _eigvalsh(I)[0] < -1e-9 * scale:
             raise ModelError(f"inertia tensor must be positive semi-definite, got {I.tolist()}")
         com.flags.writeable = False
         I.flags.writeable = False
@@ -96,9 +123,15 @@ class Inertia:
         return Inertia(m, c, I)
 
     def is_physical(self, tol: float = 1e-12) -> bool:
-        """True when the principal moments satisfy the triangle inequality."""
-        e = np.linalg.eigvalsh(self.inertia)
+        """True when the principal moments satisfy the triangle inequality
+        (within ``tol``, or 1e-9 of the largest moment if that is larger)."""
+        e = _eigvalsh(self.inertia)
+        tol = max(tol, 1e-9 * float(e[2]))
         return bool(e.min() >= -tol and e[0] + e[1] >= e[2] - tol)
+
+    def principal_moments(self) -> np.ndarray:
+        """The principal moments of inertia about the CoM, ascending (3,)."""
+        return _eigvalsh(self.inertia)
 
     def __repr__(self) -> str:
         return (f"Inertia(mass={self.mass:.6g}, com={np.round(self.com, 6).tolist()}, "

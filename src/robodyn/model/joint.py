@@ -112,6 +112,10 @@ class Joint:
         object.__setattr__(self, "effort", vec(self.effort, nv, _inf(nv, 1), "effort limits"))
         object.__setattr__(self, "armature", vec(self.armature, nv, np.zeros(nv), "armature"))
         object.__setattr__(self, "damping", vec(self.damping, nv, np.zeros(nv), "damping"))
+        for what in ("velocity", "effort", "armature", "damping"):
+            if (getattr(self, what) < 0).any():
+                raise ModelError(f"joint {self.name!r}: {what} must be non-negative, got "
+                                 f"{getattr(self, what).tolist()}")
 
     @property
     def nq(self) -> int:

@@ -21,11 +21,12 @@ import math
 import os
 import sys
 import sysconfig
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from robodyn.errors import InputError, ModelFileError
+from robodyn.errors import InputError, ModelFileError, ModelWarning
 from robodyn.model.builder import ModelBuilder
 from robodyn.model.dh import from_axis_offsets
 from robodyn.model.inertia import Inertia
@@ -284,7 +285,13 @@ def _erd_urdf(rel: str, floating_base: bool, ee: tuple[str, str] | None = None, 
     path = root / "robots" / rel
     if not path.is_file():
         raise ModelFileError(f"{str(path)!r} is missing from example-robot-data; reinstall it")
-    m = load_urdf(path, floating_base=floating_base, package_dirs=[os.fspath(root.parent)], **kw)
+    # some links of these files (ANYmal C's cameras and hatch, the Go1's base) carry inertias
+    # that violate the triangle inequality; Pinocchio loads them, the merged bodies are
+    # physical, so the built-in robots load without the ModelWarning rd.load would give
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModelWarning)
+        m = load_urdf(path, floating_base=floating_base, package_dirs=[os.fspath(root.parent)],
+                      **kw)
     if ee is None:
         return m
     name, of = ee

@@ -26,13 +26,14 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from xml.etree.ElementTree import Element, ParseError
 
 import numpy as np
 
-from robodyn.errors import InputError, ModelError, ModelFileError
+from robodyn.errors import InputError, ModelError, ModelFileError, ModelWarning
 from robodyn.model.builder import ModelBuilder
 from robodyn.model.inertia import Inertia
 from robodyn.model.joint import Joint, JointType
@@ -233,6 +234,23 @@ def _inertial(link: Element, where: str) -> Inertia:
         raise ModelFileError(f"{where}: {exc}") from None
 
 
+def _check_triangle(inertias: dict[str, Inertia], strict: bool) -> None:
+    """Warn about (or with ``strict`` refuse) link inertias that violate the triangle
+    inequality I₁ + I₂ ≥ I₃ of the principal moments."""
+    bad = []
+    for n, inertia in inertias.items():
+        if inertia.mass > 0.0 and not inertia.is_physical():
+            e = inertia.principal_moments()
+            bad.append(f"{n!r} (principal moments {np.array2string(e, precision=3)})")
+    if not bad:
+        return
+    msg = (f"URDF: the inertia of link{'s' if len(bad) > 1 else ''} {', '.join(bad)} "
+           "violates the triangle inequality I1 + I2 >= I3 (physically impossible)")
+    if strict:
+        raise ModelFileError(msg)
+    warnings.warn(msg + "; loaded anyway (strict=True refuses it)", ModelWarning, stacklevel=3)
+
+
 def _visuals(link: Element, where: str, materials: dict, base_dir, package_dirs) -> list:
     out = []
     for vis in link.findall("visual"):
@@ -272,7 +290,7 @@ def _visuals(link: Element, where: str, materials: dict, base_dir, package_dirs)
 def load_urdf(source, floating_base: bool = False, merge_fixed: bool = True,
               package_dirs: PackageDirs | None = None, *, base_dir=None,
               mimic: str = "error", lock_joints: Sequence[str] = (),
-              name: str | None = None) -> Model:
+              name: str | None = None, strict: bool = False) -> Model:
     """Load a URDF file or XML string as a :class:`Model`.
 
     ``floating_base``: the root link gets a free joint (q = (r, ξ(w,x,y,z), q_j)).
@@ -284,7 +302,12 @@ def load_urdf(source, floating_base: bool = False, merge_fixed: bool = True,
     their own coordinate. ``lock_joints``: names of joints loaded as fixed at
     q = 0 (e.g. a gripper's fingers). A root link named ``world`` is taken as the world
     itself. A ``floating`` joint is allowed only from the world to the root.
-    Raises :class:`ModelFileError` for unsafe, malformed or inconsistent files.
+    Raises :class:`ModelFileError` for unsafe, malformed or inconsistent files
+    (negative or non-finite masses, inertias that are not positive semi-definite,
+    negative velocity or effort limits). A link inertia whose principal moments violate
+    the triangle inequality (physically impossible, but found in real robot files, e.g.
+    ANYmal C's cameras) gives a :class:`~robodyn.errors.ModelWarning` naming the links;
+    ``strict=True`` refuses it instead.
     """
     if mimic not in ("error", "independent"):
         raise InputError(f"mimic must be 'error' or 'independent', got {mimic!r}")
@@ -372,6 +395,7 @@ def load_urdf(source, floating_base: bool = False, merge_fixed: bool = True,
     inertias = {}
     for n, link in links.items():
         inertias[n] = _inertial(link, f"URDF link {n!r}")
+    _check_triangle(inertias, strict)
 
     if world_is_root:
         b.add_frame("world", None)
@@ -438,6 +462,9 @@ def _add_joint(b: ModelBuilder, j: Element, parent: str | None, inertias) -> Non
                     raise ModelFileError(f"{where}: lower limit {lo} above upper limit {hi}")
             vel = _float(lim, "velocity", math.inf, where, allow_inf=True)
             eff = _float(lim, "effort", math.inf, where, allow_inf=True)
+            for what, val in (("velocity", vel), ("effort", eff)):
+                if val < 0:
+                    raise ModelFileError(f"{where}: negative {what} limit {val}")
         dyn = j.find("dynamics")
         damping = _float(dyn, "damping", 0.0, where)
         if damping < 0:
