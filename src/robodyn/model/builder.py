@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 
 import numpy as np
@@ -111,8 +112,8 @@ class ModelBuilder:
         are merged into their parent (inertia lumped) and kept as frames.
         """
         specs = dict(self._bodies)
-        joint_names = [s.joint.name for s in specs.values()]
-        dup = {n for n in joint_names if joint_names.count(n) > 1}
+        counts = Counter(s.joint.name for s in specs.values())
+        dup = {n for n, k in counts.items() if k > 1}
         if dup:
             raise ModelError(f"duplicate joint names: {sorted(dup)}")
         children: dict[str | None, list[str]] = {}

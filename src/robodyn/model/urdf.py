@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
+from collections import deque
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from xml.etree.ElementTree import Element, ParseError
@@ -234,6 +235,26 @@ def _inertial(link: Element, where: str) -> Inertia:
         raise ModelFileError(f"{where}: {exc}") from None
 
 
+def _check_acyclic(links, parent_of: Mapping[str, tuple]) -> None:
+    """ModelFileError if walking up the parents from some link comes back to it.
+
+    Each walk stops at a link already known to reach the root, so every link is visited
+    once: linear in the number of links (walking every link up to the root was quadratic).
+    """
+    reaches_root: set[str] = set()
+    for n in links:
+        path = []
+        on_path = set()
+        cur = n
+        while cur in parent_of and cur not in reaches_root:
+            if cur in on_path:
+                raise ModelFileError(f"URDF: the joints form a cycle through link {cur!r}")
+            path.append(cur)
+            on_path.add(cur)
+            cur = parent_of[cur][0]
+        reaches_root.update(path)
+
+
 def _check_triangle(inertias: dict[str, Inertia], strict: bool) -> None:
     """Warn about (or with ``strict`` refuse) link inertias that violate the triangle
     inequality I₁ + I₂ ≥ I₃ of the principal moments."""
@@ -379,15 +400,7 @@ def load_urdf(source, floating_base: bool = False, merge_fixed: bool = True,
         raise ModelFileError("URDF: every link has a parent; the joints form a cycle")
     if len(roots) > 1:
         raise ModelFileError(f"URDF: the links do not form one tree; roots: {roots}")
-    # cycle detection: walk up from every link
-    for n in links:
-        seen = {n}
-        cur = n
-        while cur in parent_of:
-            cur = parent_of[cur][0]
-            if cur in seen:
-                raise ModelFileError(f"URDF: the joints form a cycle through link {cur!r}")
-            seen.add(cur)
+    _check_acyclic(links, parent_of)
 
     root_link = roots[0]
     world_is_root = root_link == "world"
@@ -407,9 +420,9 @@ def load_urdf(source, floating_base: bool = False, merge_fixed: bool = True,
     children: dict[str, list[Element]] = {}
     for j in joints:
         children.setdefault(parent_of[j.find("child").get("link")][0], []).append(j)
-    stack = [root_link]
+    stack = deque([root_link])
     while stack:
-        pl = stack.pop(0)
+        pl = stack.popleft()
         for j in children.get(pl, []):
             _add_joint(b, j, None if (world_is_root and pl == "world") else pl, inertias)
             stack.append(j.find("child").get("link"))
