@@ -99,6 +99,7 @@ class _ClosedPipe:
 def test_broken_pipe_in_process(monkeypatch):
     monkeypatch.setattr(sys, "stdout", _ClosedPipe())
     assert main(["info", "irb120"]) == 141
+    assert main([]) == 141                                   # the help text, too
 
 
 def test_broken_pipe_as_a_command():

@@ -81,17 +81,23 @@ def _quiet_broken_pipe() -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    except BrokenPipeError:  # also while argparse prints --help into a closed pipe
+        return _quiet_broken_pipe()
+
+
+def _main(argv: Sequence[str] | None) -> int:
     parser = _build_parser()
     args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else argv))
     if args.command is None:
         parser.print_help()
+        sys.stdout.flush()
         return 0
     try:
         code = int(args.func(args) or 0)
         sys.stdout.flush()
         return code
-    except BrokenPipeError:
-        return _quiet_broken_pipe()
     except RobodynError as exc:
         if args.debug:
             raise
