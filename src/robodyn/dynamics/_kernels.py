@@ -180,8 +180,9 @@ def joint_pass(mi, mf, ws, q, v):
 
 # -- RNEA ------------------------------------------------------------------------------------
 @njit(**OPTS)
-def rnea(mi, mf, ws, q, v, a, tau):
+def rnea(mi, d, q, v, a, tau):
     """τ = M(q) q̈ + b(q, q̇) + g(q) (+ armature q̈ + damping q̇) → tau (nv,)."""
+    mf = ws = d
     st = joint_pass(mi, mf, ws, q, v)
     if st != OK:
         return st
@@ -247,8 +248,9 @@ def composite_to_parent(ws, i, par):
 
 
 @njit(**OPTS)
-def crba(mi, mf, ws, q, M):
+def crba(mi, d, q, M):
     """M(q) (nv × nv), armature on the diagonal → M."""
+    mf = ws = d
     nr = mi.shape[0]
     for r in range(M.shape[0]):
         for c in range(M.shape[1]):
@@ -407,8 +409,9 @@ def spd_inverse(ws, i, n):
 
 
 @njit(**OPTS)
-def aba(mi, mf, ws, q, v, tau, qdd):
+def aba(mi, d, q, v, tau, qdd):
     """q̈ = M⁻¹ (τ − b − g) (armature and damping included) → qdd (nv,)."""
+    mf = ws = d
     st = joint_pass(mi, mf, ws, q, v)
     if st != OK:
         return st

@@ -48,8 +48,9 @@ def world_pose(mi, ws, i):
 
 
 @njit(**OPTS)
-def forward_kinematics(mi, mf, ws, q):
+def forward_kinematics(mi, d, q):
     """World poses of every body → ws[:, W_RW], ws[:, W_PW] (row 0: the world)."""
+    mf = ws = d
     st = joint_transforms(mi, mf, ws, q, False, q, 0, -1)
     if st != OK:
         return st
@@ -71,8 +72,9 @@ def chain_poses(mi, mf, ws, fs, q, want_s):
 
 
 @njit(**OPTS)
-def frame_pose(mi, mf, ws, fs, q, out):
+def frame_pose(mi, d, fs, q, out):
     """world_T_frame (4 × 4) → out: T_IB T_BF along the frame's chain only."""
+    mf = ws = d
     st = chain_poses(mi, mf, ws, fs, q, False)
     if st != OK:
         return st
@@ -88,8 +90,9 @@ def frame_pose(mi, mf, ws, fs, q, out):
 
 
 @njit(**OPTS)
-def frame_jacobian(mi, mf, ws, fs, q, J):
+def frame_jacobian(mi, d, fs, q, J):
     """J = [J_P; J_R] (6 × nv), world-aligned, of the frame origin → J (zeros elsewhere)."""
+    mf = ws = d
     st = chain_poses(mi, mf, ws, fs, q, True)
     if st != OK:
         return st

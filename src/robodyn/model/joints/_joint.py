@@ -69,6 +69,7 @@ from robodyn.model.joints.layout import (
     W_P,
     W_S,
 )
+from robodyn.spatial._sincos import sincos1
 
 OPTS = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True}
 #: small helpers: inlined at numba's IR level (no reference counting of the arrays they index)
@@ -78,7 +79,7 @@ IOPTS = {**OPTS, "inline": "always"}
 @njit(**OPTS)
 def rodrigues(a0, a1, a2, th):
     """R(a, θ) = I + sin θ [a]× + (1 − cos θ) [a]×², row-major (9 scalars)."""
-    s, c = math.sin(th), math.cos(th)
+    s, c = sincos1(th)
     k = 1.0 - c
     return (c + k * a0 * a0, k * a0 * a1 - s * a2, k * a0 * a2 + s * a1,
             k * a0 * a1 + s * a2, c + k * a1 * a1, k * a1 * a2 - s * a0,
@@ -116,7 +117,7 @@ def jcalc(mi, mf, i, q, ws, want_s):
     r0 = r1 = r2 = 0.0
     if kind == K_REVOLUTE or kind == K_HELICAL:  # C = E + sin θ E[a]× + (1 − cos θ) E[a]×²
         th = q[iq]
-        sn, cs = math.sin(th), math.cos(th)
+        sn, cs = sincos1(th)
         k = 1.0 - cs
         for m in range(9):
             ws[i, W_C + m] = mf[i, F_E + m] + sn * mf[i, F_K1 + m] + k * mf[i, F_K2 + m]
@@ -161,7 +162,7 @@ def jcalc(mi, mf, i, q, ws, want_s):
             _set_s(ws, i, 2, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
     elif kind == K_PLANAR:
         r0, r1 = q[iq], q[iq + 1]
-        s, c = math.sin(q[iq + 2]), math.cos(q[iq + 2])
+        s, c = sincos1(q[iq + 2])
         c00, c01, c10, c11 = c, -s, s, c
         if want_s:
             _set_s(ws, i, 0, c, -s, 0.0, 0.0, 0.0, 0.0)

@@ -18,10 +18,13 @@ kernels index them with the column constants below, which numba freezes at compi
   gravity at ``F_GRAVITY``.
 
 A workspace ``ws`` (nb + 1, NW) float64, one row per body, holds what a kernel computes per
-state: the joint transform X_λi as (C = C_λi, p = λ_r_λi) at ``W_C``/``W_P``, the motion
-subspace S_i (up to 6 columns of 6, (linear, angular), body coordinates) at ``W_S``, the
-velocity-product bias c_J at ``W_CJ``, twists, accelerations, forces, world poses and
-the ABA / CRBA quantities. Spatial vectors are (linear, angular) in body coordinates.
+state, in the columns from ``W0`` = NF on; the columns before are the model's, so one
+array ``d`` = [mf | workspace] serves as both (the single-state kernels take it so, one
+argument fewer to unbox per call). Per state: the joint transform X_λi as (C = C_λi,
+p = λ_r_λi) at ``W_C``/``W_P``, the motion subspace S_i (up to 6 columns of 6, (linear,
+angular), body coordinates) at ``W_S``, the velocity-product bias c_J at ``W_CJ``,
+twists, accelerations, forces, world poses and the ABA / CRBA quantities. Spatial
+vectors are (linear, angular) in body coordinates.
 """
 
 from __future__ import annotations
@@ -77,30 +80,35 @@ F_GRAVITY = F_AX1  # 3, world row only
 NF = F_EA + 3
 
 # -- ws columns (per body) ---------------------------------------------------------------------
-W_C = 0  # 9: C_λi row-major
-W_P = 9  # 3: λ_r_λi
-W_V = 12  # 6: twist v_i
-W_A = 18  # 6: acceleration a_i
-W_F = 24  # 6: force f_i
-W_CJ = 30  # 6: c_J
-W_S = 36  # 36: S columns, dof k at W_S + 6 k
-W_RW = 72  # 9: C_Ii
-W_PW = 81  # 3: I_r_Ii
-W_IA = 84  # 36: articulated (ABA) or composite (CRBA) inertia, 6 × 6 row-major
-W_PA = 120  # 6: bias force p_A
-W_U = 126  # 36: U = I_A S, dof k at W_U + 6 k
-W_DI = 162  # 36: D⁻¹ (nv × nv, row-major with stride MAX_NV)
-W_UU = 198  # 6: u = τ − Sᵀ p_A
-W_VJ = 204  # 6: S q̇
-W_TMP = 210  # 36: scratch
-NW = 246
+W0 = NF  # the workspace columns follow the model's: one array can hold both
+W_C = W0 + 0  # 9: C_λi row-major
+W_P = W0 + 9  # 3: λ_r_λi
+W_V = W0 + 12  # 6: twist v_i
+W_A = W0 + 18  # 6: acceleration a_i
+W_F = W0 + 24  # 6: force f_i
+W_CJ = W0 + 30  # 6: c_J
+W_S = W0 + 36  # 36: S columns, dof k at W_S + 6 k
+W_RW = W0 + 72  # 9: C_Ii
+W_PW = W0 + 81  # 3: I_r_Ii
+W_IA = W0 + 84  # 36: articulated (ABA) or composite (CRBA) inertia, 6 × 6 row-major
+W_PA = W0 + 120  # 6: bias force p_A
+W_U = W0 + 126  # 36: U = I_A S, dof k at W_U + 6 k
+W_DI = W0 + 162  # 36: D⁻¹ (nv × nv, row-major with stride MAX_NV)
+W_UU = W0 + 198  # 6: u = τ − Sᵀ p_A
+W_VJ = W0 + 204  # 6: S q̇
+W_TMP = W0 + 210  # 36: scratch
+NW = W0 + 246  # the row width of a workspace
 
 # -- status codes ------------------------------------------------------------------------------
 OK, BAD_KIND, BAD_QUAT, NOT_PD = 0, 1, 2, 3
 
 
-def workspace(nrows: int) -> np.ndarray:
-    """A fresh per-state workspace (nrows = nb + 1, NW), the world row at rest."""
+def workspace(nrows: int, mf: np.ndarray | None = None) -> np.ndarray:
+    """A fresh per-state workspace (nrows = nb + 1, NW), the world row at rest; with ``mf``
+    its model columns [0, NF) hold mf: the one model-and-workspace array ``d`` that the
+    single-state kernels take (one argument fewer to unbox per call)."""
     ws = np.zeros((nrows, NW))
+    if mf is not None:
+        ws[:, :NF] = mf
     ws[0, W_RW] = ws[0, W_RW + 4] = ws[0, W_RW + 8] = 1.0
     return ws

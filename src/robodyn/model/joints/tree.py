@@ -188,8 +188,14 @@ class JointTree:
         """The frame kernels' spec: (row, C_BF (9), B_r_BF (3), n, the n rows root → body).
 
         ``row`` = body + 1 (0: a frame on the world); the chain lists the body's ancestors.
+        Fixed joints between the frame and its last moving ancestor are folded into the
+        frame's placement (their transform is constant), so the kernels skip them.
         """
         _, b, T = self.frames[self.frame_index(name)]
+        T = np.array(T, dtype=float)
+        while b >= 0 and self.bodies[b].joint.kind == L.K_FIXED:
+            T = self.bodies[b].joint.placement @ T
+            b = self.bodies[b].parent
         chain = []
         j = b
         while j >= 0:
