@@ -6,9 +6,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from robodyn.errors import InputError, NonFiniteError, ShapeError
+from robodyn.errors import InputError, NonFiniteError, NotOnManifoldError, ShapeError
 
-__all__ = ["as_array", "as_batch", "to_float"]
+__all__ = ["as_array", "as_batch", "check_base_quaternions", "quaternion_starts", "to_float"]
+
+QUAT_HUGE = 1e150  # = spatial._common.QUAT_HUGE: beyond it |ξ|² overflows
 
 
 def _fmt(tail: Sequence[int | None]) -> str:
@@ -60,3 +62,25 @@ def as_batch(x, name: str, tail: Sequence[int | None]) -> tuple[np.ndarray, tupl
     batch = a.shape[: a.ndim - k]
     n = int(np.prod(batch, dtype=np.int64))  # explicit: reshape(-1, 0) is ambiguous
     return np.ascontiguousarray(a.reshape((n, *a.shape[a.ndim - k :]))), batch
+
+
+def quaternion_starts(model) -> tuple[int, ...]:
+    """Indices in q of the floating-base (free-joint) quaternions ξ = q[k : k + 4]."""
+    return tuple(int(model.idx_q[i]) + 3 for i, b in enumerate(model.bodies)
+                 if b.joint.nq == 7)
+
+
+def check_base_quaternions(starts: tuple[int, ...], q: np.ndarray) -> None:
+    """NotOnManifoldError when a floating-base quaternion of the float64 ``q`` (..., nq) has
+    an entry of magnitude ≥ 1e150: the compiled kernels normalize ξ by |ξ|², which would
+    overflow and make every result NaN. (NaN, ∞ and ξ = 0 the kernels report themselves.)"""
+    for k in starts:
+        if q.ndim == 1:
+            w, x, y, z = q[k : k + 4].tolist()
+            ok = not (abs(w) >= QUAT_HUGE or abs(x) >= QUAT_HUGE or abs(y) >= QUAT_HUGE
+                      or abs(z) >= QUAT_HUGE)  # NaN passes: the kernels report it
+        else:
+            ok = not (np.abs(q[..., k : k + 4]) >= QUAT_HUGE).any()
+        if not ok:
+            raise NotOnManifoldError(f"q: the floating-base quaternion q[{k}:{k + 4}] has an "
+                                     f"entry of magnitude ≥ {QUAT_HUGE:g}; normalize it")

@@ -193,3 +193,44 @@ def test_empty_batch_ik_checks_the_target(irb):
         rd.inverse_kinematics(irb, "ee", np.zeros((0, 4, 4)), q0=np.full(6, np.nan))
     res = rd.inverse_kinematics(irb, "ee", np.eye(4), q0=np.zeros((0, 6)))
     assert res.q.shape == (0, 6)
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e155])
+def test_huge_base_quaternion_refused_by_kinematics_and_dynamics(floating, scale):
+    q = floating.neutral()
+    q[3:7] = (scale, scale, 0.0, 0.0)
+    v = np.zeros(floating.nv)
+    calls = [
+        lambda q: rd.frame_pose(floating, q, "arm"),
+        lambda q: rd.frame_jacobian(floating, q, "arm"),
+        lambda q: rd.forward_kinematics(floating, q),
+        lambda q: rd.mass_matrix(floating, q),
+        lambda q: rd.rnea(floating, q, v, v),
+        lambda q: rd.aba(floating, q, v, v),
+        lambda q: rd.gravity_forces(floating, q),
+        lambda q: rd.coriolis_centrifugal(floating, q, v),
+    ]
+    for call in calls:
+        for qq in (q, q.tolist(), np.stack([floating.neutral(), q])):
+            with pytest.raises(NotOnManifoldError, match="quaternion"):
+                call(qq)
+
+
+def test_large_base_quaternion_still_normalized(floating):
+    q = floating.neutral()
+    q[3:7] = (1e100, 0.0, 0.0, 1e100)  # 90° about z, not unit: the kernels normalize
+    q1 = floating.neutral()
+    q1[3:7] = (2**-0.5, 0.0, 0.0, 2**-0.5)
+    np.testing.assert_allclose(rd.frame_pose(floating, q, "arm"),
+                               rd.frame_pose(floating, q1, "arm"), atol=1e-12)
+    np.testing.assert_allclose(rd.mass_matrix(floating, q), rd.mass_matrix(floating, q1),
+                               atol=1e-12)
+
+
+def test_nan_base_quaternion_is_still_a_non_finite_error(floating):
+    q = floating.neutral()
+    q[3] = np.nan
+    with pytest.raises(NonFiniteError):
+        rd.mass_matrix(floating, q)
+    with pytest.raises(NonFiniteError):
+        rd.frame_pose(floating, q, "arm")

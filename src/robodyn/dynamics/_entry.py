@@ -23,7 +23,7 @@ import numba
 import numpy as np
 from numba import types
 
-from robodyn._checks import to_float
+from robodyn._checks import check_base_quaternions, quaternion_starts, to_float
 from robodyn.dynamics._spatial import plan
 from robodyn.errors import InputError, NonFiniteError, NotOnManifoldError, ShapeError
 from robodyn.model.model import Model
@@ -49,13 +49,14 @@ _KEY = "_robodyn_dynamics_cache"
 class Cache:
     """Data derived once per Model for the dynamics kernels (the Model itself is immutable)."""
 
-    __slots__ = ("P", "fs", "ms", "nb", "nq", "nv", "qs", "vs")
+    __slots__ = ("P", "fs", "ms", "nb", "nq", "nv", "qs", "quat", "vs")
 
     def __init__(self, model: Model):
         self.P = plan(model)
         self.nb, self.nq, self.nv = model.nbodies, model.nq, model.nv
         self.qs, self.vs = (self.nq,), (self.nv,)
         self.ms, self.fs = (self.nv, self.nv), (self.nb, 6)
+        self.quat = quaternion_starts(model)  # floating-base ξ in q, checked before kernels
 
 
 def cache(model) -> Cache:
@@ -98,14 +99,17 @@ def raise_status(status: int, names: tuple[str, ...]) -> None:
     raise InputError(f"dynamics kernel failed with status {status}")
 
 
-def arr(x, name: str, tail: tuple[int, ...]) -> np.ndarray:
-    """x as a float64 array with trailing dims ``tail`` (finiteness is checked in the kernel)."""
+def arr(x, name: str, tail: tuple[int, ...], quat: tuple[int, ...] = ()) -> np.ndarray:
+    """x as a float64 array with trailing dims ``tail`` (finiteness is checked in the kernel);
+    ``quat``: the floating-base quaternions of a q, checked for overflow."""
     if not (type(x) is ND and x.dtype is F8):
         x = to_float(x, name)
     k = len(tail)
     if x.ndim < k or x.shape[x.ndim - k :] != tail:
         want = ", ".join(map(str, tail))
         raise ShapeError(f"{name} must have shape (..., {want}), got {x.shape}")
+    if quat:
+        check_base_quaternions(quat, x)
     return x
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn._checks import check_base_quaternions as _check_quat
 from robodyn.dynamics import _aba as K
 from robodyn.dynamics import _aba_block as KB
 from robodyn.dynamics._entry import A1, EMPTY, F8, I64, P1, lazy
@@ -61,12 +62,14 @@ def aba(model: Model, q, v, tau, f_ext=None, *, passive: bool = False,
     if (f_ext is None and type(q) is _ND is type(v) is type(tau)
             and q.dtype is F8 is v.dtype is tau.dtype and q.shape == c.qs
             and v.shape == tau.shape == c.vs):
+        if c.quat:
+            _check_quat(c.quat, q)
         out = _empty(c.nv)
         st = _aba1(c.P, q, v, tau, out, mode)
         if st:
             _raise(st, _NAMES)
         return out
-    items = [(_arr(q, "q", c.qs), "q", c.qs), (_arr(v, "v", c.vs), "v", c.vs),
+    items = [(_arr(q, "q", c.qs, c.quat), "q", c.qs), (_arr(v, "v", c.vs), "v", c.vs),
              (_arr(tau, "tau", c.vs), "tau", c.vs)]
     if f_ext is not None:
         items.append((_arr(f_ext, "f_ext", c.fs), "f_ext", c.fs))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn._checks import check_base_quaternions as _check_quat
 from robodyn.dynamics import _crba as K
 from robodyn.dynamics import _crba_block as KB
 from robodyn.dynamics._entry import A1, F8, I64, O2, P1, lazy
@@ -43,7 +44,7 @@ _NAMES = ("q", "v", "a", "f_ext")
 def _batched(model: Model, q, many, many_par) -> np.ndarray:
     c = _cache(model)
     nv = c.nv
-    bshape, B, ((Q, sq),) = _flatten([(_arr(q, "q", c.qs), "q", c.qs)])
+    bshape, B, ((Q, sq),) = _flatten([(_arr(q, "q", c.qs, c.quat), "q", c.qs)])
     M = np.empty((*bshape, nv, nv))
     st = KB.PER_STATE
     if not _parallel(B, True):  # the SOA block kernels
@@ -73,6 +74,8 @@ def mass_matrix(model: Model, q) -> np.ndarray:
     except (KeyError, AttributeError):
         c = _cache(model)
     if type(q) is _ND and q.dtype is F8 and q.shape == c.qs:
+        if c.quat:
+            _check_quat(c.quat, q)
         M = _empty(c.ms)
         st = _crba1(c.P, q, M)
         if st:
@@ -101,6 +104,8 @@ def inverse_mass_matrix(model: Model, q) -> np.ndarray:
     except (KeyError, AttributeError):
         c = _cache(model)
     if type(q) is _ND and q.dtype is F8 and q.shape == c.qs:
+        if c.quat:
+            _check_quat(c.quat, q)
         M = _empty(c.ms)
         st = _minv1(c.P, q, M)
         if st:

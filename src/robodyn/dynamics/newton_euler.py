@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn._checks import check_base_quaternions as _check_quat
 from robodyn.dynamics import _blocks as KB
 from robodyn.dynamics import _rnea as K
 from robodyn.dynamics._entry import A1, EMPTY, F8, I64, P1, lazy
@@ -67,7 +68,7 @@ def _general(model: Model, q, v, a, f_ext, mode: int, wrench: bool = False):
     """Validate, broadcast the batch dims and run the batch kernel (B = 1 for one state)."""
     c = _cache(model)
     nv, nb = c.nv, c.nb
-    items = [(_arr(q, "q", c.qs), "q", c.qs)]
+    items = [(_arr(q, "q", c.qs, c.quat), "q", c.qs)]
     if mode & USE_V:
         items.append((_arr(v, "v", c.vs), "v", c.vs))
     if mode & USE_A:
@@ -122,6 +123,8 @@ def rnea(model: Model, q, v, a, f_ext=None, *, passive: bool = False,
     if (f_ext is None and type(q) is _ND is type(v) is type(a)
             and q.dtype is F8 is v.dtype is a.dtype and q.shape == c.qs
             and v.shape == a.shape == c.vs):
+        if c.quat:
+            _check_quat(c.quat, q)
         tau = _empty(c.nv)
         st = _rnea1(c.P, q, v, a, tau, mode)
         if st:
@@ -144,12 +147,14 @@ def gravity_forces(model: Model, q) -> np.ndarray:
     except (KeyError, AttributeError):
         c = _cache(model)
     if type(q) is _ND and q.dtype is F8 and q.shape == c.qs:
+        if c.quat:
+            _check_quat(c.quat, q)
         tau = _empty(c.nv)
         st = _gravity1(c.P, q, tau)
         if st:
             _raise(st, _NAMES)
         return tau
-    qa = _arr(q, "q", c.qs)
+    qa = _arr(q, "q", c.qs, c.quat)
     bshape, B, ((Q, sq),) = _flatten([(qa, "q", c.qs)])
     tau = np.empty((*bshape, c.nv))
     if _parallel(B, True):
@@ -180,6 +185,8 @@ def coriolis_centrifugal(model: Model, q, v) -> np.ndarray:
         c = _cache(model)
     if (type(q) is _ND is type(v) and q.dtype is F8 is v.dtype and q.shape == c.qs
             and v.shape == c.vs):
+        if c.quat:
+            _check_quat(c.quat, q)
         tau = _empty(c.nv)
         st = _rnea1(c.P, q, v, v, tau, USE_V)
         if st:
@@ -203,6 +210,8 @@ def nonlinear_effects(model: Model, q, v) -> np.ndarray:
         c = _cache(model)
     if (type(q) is _ND is type(v) and q.dtype is F8 is v.dtype and q.shape == c.qs
             and v.shape == c.vs):
+        if c.quat:
+            _check_quat(c.quat, q)
         tau = _empty(c.nv)
         st = _rnea1(c.P, q, v, v, tau, _NLE)
         if st:

@@ -16,7 +16,7 @@ import os
 
 import numpy as np
 
-from robodyn._checks import as_array, as_batch
+from robodyn._checks import as_array, as_batch, check_base_quaternions, quaternion_starts
 from robodyn.errors import InputError, NonFiniteError, NotOnManifoldError, ShapeError
 from robodyn.model.model import Model
 
@@ -52,6 +52,7 @@ class ModelCache:
         "nv",
         "plans",
         "qshape",
+        "quat",
         "vshape",
         "ws",
     )
@@ -72,6 +73,7 @@ class ModelCache:
         self.fs: dict = {}
         self.plans: dict = {}
         self.fkplan = model_plan(model)
+        self.quat = quaternion_starts(model)  # floating-base ξ in q, checked before kernels
         # scratch for single calls (body poses + a frame pose); kernels hold the GIL
         self.ws = np.empty((model.nbodies + 1, 4, 4))
 
@@ -222,6 +224,8 @@ def batch_q(c: ModelCache, q) -> tuple[np.ndarray, tuple[int, ...]]:
     """Validated q as a C-contiguous, writable (B, nq) array and its batch shape (writable so
     that every batch shares one compiled signature)."""
     a, batch = as_batch(q, "q", c.qshape)
+    if c.quat:
+        check_base_quaternions(c.quat, a)
     return (a if a.flags.writeable else a.copy()), batch
 
 
@@ -229,6 +233,8 @@ def batch_qv(c: ModelCache, q, v, v_name: str = "v"):
     """q (B, nq) and v (B, nv) broadcast against each other, and the batch shape."""
     qa = as_array(q, "q", c.qshape)
     va = as_array(v, v_name, c.vshape)
+    if c.quat:
+        check_base_quaternions(c.quat, qa)
     shape = np.broadcast_shapes(qa.shape[:-1], va.shape[:-1])
     qb = np.ascontiguousarray(np.broadcast_to(qa, (*shape, c.nq)).reshape(-1, c.nq))
     vb = np.ascontiguousarray(np.broadcast_to(va, (*shape, c.nv)).reshape(-1, c.nv))

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn._checks import check_base_quaternions
 from robodyn.kinematics._base import (
     _KEY,
     F64,
@@ -145,6 +146,8 @@ def forward_kinematics(model: Model, q, out: np.ndarray | None = None) -> Kinema
     except (KeyError, AttributeError):
         c = cache(model)
     if type(q) is ND and q.shape == c.qshape and q.dtype is F64:
+        if c.quat:
+            check_base_quaternions(c.quat, q)
         T = _empty(c.fkshape) if out is None else check_out(out, c.fkshape)
         st = _fk(c.fkplan, q, T)
         if st:
@@ -191,6 +194,8 @@ def frame_pose(model: Model, q, frame: str | int, out: np.ndarray | None = None)
         except (KeyError, TypeError):
             p = c.plan(frame)
     if type(q) is ND and q.shape == c.qshape and q.dtype is F64:
+        if c.quat:
+            check_base_quaternions(c.quat, q)
         res = _empty(_S44) if out is None else check_out(out, _S44)
         st = _pose(p, q, res)
         if st:

@@ -68,10 +68,13 @@ def rotmat_arg(C, name: str, check: bool = True, tol: float = ROT_TOL) -> np.nda
         if dev <= tol and det > 0.0:
             return C
     if check:
-        G = np.matmul(np.swapaxes(C, -1, -2), C)
-        G -= _I3
-        if not (np.abs(G) <= tol).all() or not (det3(C) > 0.0).all():
-            dev, det = rotation_deviation(C)
+        with np.errstate(over="ignore", invalid="ignore"):  # huge entries: refused below
+            G = np.matmul(np.swapaxes(C, -1, -2), C)
+            G -= _I3
+            ok = (np.abs(G) <= tol).all() and (det3(C) > 0.0).all()
+        if not ok:
+            with np.errstate(over="ignore", invalid="ignore"):
+                dev, det = rotation_deviation(C)
             bad = (dev > tol) | ~(det > 0.0)
             k = int(np.argmax(bad.reshape(-1)))
             idx = tuple(int(i) for i in np.unravel_index(k, bad.shape))
