@@ -129,3 +129,12 @@ def test_controller_exception_inside_a_split_step_keeps_the_log():
         simulate(_Drift(), [0.0], 0.1, 0.01, Ctrl(), progress=False)
     assert isinstance(e.value.__cause__, KeyError)
     assert e.value.trajectory is not None and len(e.value.trajectory) >= 1
+
+
+def test_complex_and_text_initial_state_refused():
+    with pytest.raises(InputError, match="x0 must be real"):
+        simulate(_Drift(), [1j], 0.1, 0.01, progress=False)
+    with pytest.raises(InputError, match="x0"):
+        simulate(_Drift(), ["zero"], 0.1, 0.01, progress=False)
+    with pytest.raises(InputError, match="u must be real"):
+        simulate(_Drift(), [0.0], 0.1, 0.01, u=[1j], progress=False)

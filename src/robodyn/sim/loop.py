@@ -31,6 +31,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from robodyn._checks import to_float
 from robodyn.errors import InputError, RobodynError, ShapeError, SimulationError
 from robodyn.sim.integrators import Integrator, bind_bounded, get_integrator
 from robodyn.sim.system import System, is_manifold, tangent_size
@@ -198,7 +199,7 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
     (x0 (B, nx)); the log then has x (N, B, nx). ``trajectory.info`` holds
     the steps, wall time and ``real_time_factor``.
     """
-    x = np.array(x0, dtype=float)
+    x = np.array(to_float(x0, "x0"))
     nx, nu = int(system.nx), int(system.nu)
     if x.shape[-1:] != (nx,) or (x.ndim > 1 and not getattr(system, "batched", False)):
         raise InputError(f"x0 must have shape ({nx},)"
@@ -260,7 +261,7 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
     elif u is None:
         uk = np.zeros((*bshape, nu))
     else:
-        ua = np.asarray(u, dtype=float)
+        ua = to_float(u, "u")
         try:
             uk = np.array(np.broadcast_to(ua, (*bshape, nu)))
         except ValueError:
