@@ -49,6 +49,7 @@ from robodyn.model.joints.layout import (
     W_PA,
     W_S,
     W_TMP,
+    W_TMP2,
     W_U,
     W_UU,
     W_V,
@@ -348,21 +349,22 @@ def articulated_to_parent(ws, i, par):
     """I^A_λ += Xᵀ I X, I = ws[i, W_IA:] = [[A, B], [Bᵀ, D]]: with A' = C A Cᵀ (and B', D'),
     P = [p]×: Xᵀ I X = [[A', B' − A'P], [B'ᵀ + P A', D' − B'ᵀP + P B' − P A' P]]."""
     o, t = W_IA, W_TMP
-    # rotate the three blocks: Z = C Y Cᵀ, stored at t (A'), t + 9 (B'), t + 18 (D')
+    # rotate the three blocks: Z = C (Y Cᵀ), stored at t (A'), t + 9 (B'), t + 18 (D')
     for blk in range(3):
         ro = 0 if blk < 2 else 3
         co = 0 if blk == 0 else 3
-        for r in range(3):
+        for u in range(3):  # W = Y Cᵀ → W_TMP2
+            row = o + 6 * (ro + u) + co
+            y0, y1, y2 = ws[i, row], ws[i, row + 1], ws[i, row + 2]
             for s in range(3):
-                acc = 0.0
-                for u in range(3):
-                    cu = ws[i, W_C + 3 * r + u]
-                    if cu != 0.0:
-                        row = o + 6 * (ro + u) + co
-                        acc += cu * (ws[i, row] * ws[i, W_C + 3 * s]
-                                     + ws[i, row + 1] * ws[i, W_C + 3 * s + 1]
-                                     + ws[i, row + 2] * ws[i, W_C + 3 * s + 2])
-                ws[i, t + 9 * blk + 3 * r + s] = acc
+                ws[i, W_TMP2 + 3 * u + s] = (y0 * ws[i, W_C + 3 * s] + y1 * ws[i, W_C + 3 * s + 1]
+                                             + y2 * ws[i, W_C + 3 * s + 2])
+        for r in range(3):
+            c0, c1, c2 = ws[i, W_C + 3 * r], ws[i, W_C + 3 * r + 1], ws[i, W_C + 3 * r + 2]
+            for s in range(3):
+                ws[i, t + 9 * blk + 3 * r + s] = (c0 * ws[i, W_TMP2 + s]
+                                                  + c1 * ws[i, W_TMP2 + 3 + s]
+                                                  + c2 * ws[i, W_TMP2 + 6 + s])
     p0, p1, p2 = ws[i, W_P], ws[i, W_P + 1], ws[i, W_P + 2]
     P = ((0.0, -p2, p1), (p2, 0.0, -p0), (-p1, p0, 0.0))
     # E = B' − A'P (upper right), then the blocks of the parent

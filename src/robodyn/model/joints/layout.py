@@ -97,7 +97,8 @@ W_DI = W0 + 162  # 36: D⁻¹ (nv × nv, row-major with stride MAX_NV)
 W_UU = W0 + 198  # 6: u = τ − Sᵀ p_A
 W_VJ = W0 + 204  # 6: S q̇
 W_TMP = W0 + 210  # 36: scratch
-NW = W0 + 246  # the row width of a workspace
+W_TMP2 = W0 + 246  # 9: scratch
+NW = W0 + 255  # the row width of a workspace
 
 # -- status codes ------------------------------------------------------------------------------
 OK, BAD_KIND, BAD_QUAT, NOT_PD = 0, 1, 2, 3
