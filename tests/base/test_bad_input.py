@@ -234,3 +234,25 @@ def test_nan_base_quaternion_is_still_a_non_finite_error(floating):
         rd.mass_matrix(floating, q)
     with pytest.raises(NonFiniteError):
         rd.frame_pose(floating, q, "arm")
+
+
+@pytest.mark.parametrize("call", [
+    lambda: sp.quat_multiply(np.ones((2, 4)), np.ones((3, 4))),
+    lambda: sp.quat_rotate(np.ones((2, 4)), np.ones((3, 3))),
+    lambda: sp.homogeneous(np.broadcast_to(np.eye(3), (2, 3, 3)), np.ones((3, 3))),
+    lambda: sp.transform_point(np.broadcast_to(np.eye(4), (2, 4, 4)), np.ones((3, 3))),
+    lambda: sp.transform_compose(np.broadcast_to(np.eye(4), (2, 4, 4)),
+                                 np.broadcast_to(np.eye(4), (3, 4, 4))),
+    lambda: sp.rotation_error(np.broadcast_to(np.eye(3), (2, 3, 3)),
+                              np.broadcast_to(np.eye(3), (0, 3, 3))),
+    lambda: sp.angle_axis_to_rotmat(np.ones(2), np.ones((3, 3))),
+])
+def test_mismatched_batches_are_shape_errors(call):
+    with pytest.raises(ShapeError, match="broadcast"):
+        call()
+
+
+def test_ik_mismatched_batches(irb):
+    with pytest.raises(ShapeError, match="broadcast"):
+        rd.inverse_kinematics(irb, "ee", np.broadcast_to(np.eye(4), (2, 4, 4)),
+                              q0=np.zeros((3, 6)))

@@ -150,6 +150,30 @@ def test_fuzz_spatial(name, data):
     _check_outcome(lambda: f(x))
 
 
+@FUZZ
+@given(data=st.data())
+def test_fuzz_two_argument_spatial(data):
+    f, ta, tb = data.draw(st.sampled_from([(sp.quat_multiply, (4,), (4,)),
+                                           (sp.transform_compose, (4, 4), (4, 4)),
+                                           (sp.rotation_error, (3, 3), (3, 3)),
+                                           (sp.homogeneous, (3, 3), (3,)),
+                                           (sp.transform_point, (4, 4), (3,)),
+                                           (sp.quat_rotate, (4,), (3,))]))
+    x, y = data.draw(arrays(ta)), data.draw(arrays(tb))
+    _check_outcome(lambda: f(x, y))  # homogeneous does not check C (documented)
+
+
+@FUZZ
+@given(data=st.data())
+def test_fuzz_inverse_kinematics(data, irb):
+    target = data.draw(arrays((4, 4)))
+    q0 = data.draw(st.one_of(st.none(), arrays((irb.nq,))))
+    res = _check_outcome(lambda: rd.inverse_kinematics(irb, "ee", target, q0=q0, restarts=0,
+                                                       max_iterations=5))
+    if res is not None:
+        assert np.isfinite(res.q).all()
+
+
 @pytest.mark.parametrize("which", ["irb", "floating"])
 @FUZZ
 @given(data=st.data())

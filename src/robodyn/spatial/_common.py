@@ -7,7 +7,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from robodyn._checks import as_array
-from robodyn.errors import InputError, NotOnManifoldError, SingularityError
+from robodyn.errors import InputError, NotOnManifoldError, ShapeError, SingularityError
 
 ROT_TOL = 1e-6  # default tolerance on max |C^T C - I| for rotation-matrix arguments
 QUAT_ZERO = 1e-10  # quaternions with a smaller norm are rejected as zero
@@ -108,6 +108,16 @@ def check_angle(th, name: str = "rotation vector") -> None:
         big = float(np.max(th))
         raise InputError(f"{name} has |φ| = {big:.3g} rad, above {ROTVEC_MAX:g} rad: the "
                          "angle is beyond float64 resolution (reduce it modulo 2π)")
+
+
+def same_batch(*args: tuple[np.ndarray, str, int]) -> None:
+    """ShapeError naming the arguments when the batch dimensions of validated arrays (each
+    given as (array, name, number of trailing core dims)) do not broadcast."""
+    try:
+        np.broadcast_shapes(*(a.shape[: a.ndim - k] for a, _, k in args))
+    except ValueError:
+        desc = ", ".join(f"{n} {a.shape}" for a, n, _ in args)
+        raise ShapeError(f"the batch dimensions do not broadcast: {desc}") from None
 
 
 def raise_singular(mask: np.ndarray, what: str) -> None:

@@ -14,7 +14,14 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
-from robodyn.spatial._common import ROT_TOL, ROTVEC_MAX, check_angle, quat_arg, rotmat_arg
+from robodyn.spatial._common import (
+    ROT_TOL,
+    ROTVEC_MAX,
+    check_angle,
+    quat_arg,
+    rotmat_arg,
+    same_batch,
+)
 
 __all__ = [
     "quat_conjugate",
@@ -177,7 +184,9 @@ def quat_multiply(p: ArrayLike, q: ArrayLike) -> np.ndarray:
     >>> quat_multiply([0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0])  # i j = k
     array([0., 0., 0., 1.])
     """
-    return _mul(as_array(p, "p", (4,)), as_array(q, "q", (4,)))
+    p, q = as_array(p, "p", (4,)), as_array(q, "q", (4,))
+    same_batch((p, "p", 1), (q, "q", 1))
+    return _mul(p, q)
 
 
 def quat_conjugate(q: ArrayLike) -> np.ndarray:
@@ -276,6 +285,7 @@ def quat_rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
     """
     q, n2 = quat_arg(q, "q")
     v = as_array(v, "v", (3,))
+    same_batch((q, "q", 1), (v, "v", 1))
     return (_to_rotmat(q, n2) @ v[..., None])[..., 0]
 
 
@@ -316,6 +326,7 @@ def slerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> np.ndarray:
     a, na = quat_arg(q0, "q0")
     b, nb = quat_arg(q1, "q1")
     t = as_array(t, "t")
+    same_batch((a, "q0", 1), (b, "q1", 1), (t, "t", 0))
     a = a / np.sqrt(na)[..., None]
     b = b / np.sqrt(nb)[..., None]
     phi = _log(_mul(a * _CONJ, b))

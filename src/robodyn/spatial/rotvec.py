@@ -19,6 +19,7 @@ from robodyn.spatial._common import (
     quat_arg,
     raise_singular,
     rotmat_arg,
+    same_batch,
 )
 from robodyn.spatial.quaternion import _exp, _from_rotmat, _log, _to_rotmat
 
@@ -74,6 +75,7 @@ def angle_axis_to_rotmat(angle: ArrayLike, axis: ArrayLike) -> np.ndarray:
     """
     angle = as_array(angle, "angle")
     n = as_array(axis, "axis", (3,))
+    same_batch((angle, "angle", 0), (n, "axis", 1))
     nn = np.sqrt(np.einsum("...i,...i->...", n, n))
     if not (nn > 1e-12).all():
         raise NotOnManifoldError("axis must be a nonzero vector")
@@ -135,6 +137,7 @@ def rotation_error(
     """
     Cd = rotmat_arg(C_desired, "C_desired", check, tol)
     C = rotmat_arg(C, "C", check, tol)
+    same_batch((Cd, "C_desired", 2), (C, "C", 2))
     return _log(_from_rotmat(Cd @ np.swapaxes(C, -1, -2)))
 
 

@@ -14,8 +14,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
-from robodyn.errors import NotOnManifoldError
-from robodyn.spatial._common import ROT_TOL, SKEW_MAP, rotmat_arg
+from robodyn.errors import NotOnManifoldError, ShapeError
+from robodyn.spatial._common import ROT_TOL, SKEW_MAP, rotmat_arg, same_batch
 from robodyn.spatial.quaternion import _exp, _from_rotmat, _log, _to_rotmat
 from robodyn.spatial.rotvec import so3_jacobian
 
@@ -36,7 +36,11 @@ _LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
 
 
 def _build(C: np.ndarray, r: np.ndarray) -> np.ndarray:
-    batch = np.broadcast_shapes(C.shape[:-2], r.shape[:-1])
+    try:
+        batch = np.broadcast_shapes(C.shape[:-2], r.shape[:-1])
+    except ValueError:
+        raise ShapeError(f"the batch dimensions of C {C.shape} and r {r.shape} do not "
+                         "broadcast") from None
     T = np.zeros((*batch, 4, 4))
     T[..., :3, :3] = C
     T[..., :3, 3] = r
@@ -65,7 +69,9 @@ def transform_compose(T1: ArrayLike, T2: ArrayLike) -> np.ndarray:
     >>> transform_compose(T, T)[:3, 3]
     array([2., 0., 0.])
     """
-    return as_array(T1, "T1", (4, 4)) @ as_array(T2, "T2", (4, 4))
+    T1, T2 = as_array(T1, "T1", (4, 4)), as_array(T2, "T2", (4, 4))
+    same_batch((T1, "T1", 2), (T2, "T2", 2))
+    return T1 @ T2
 
 
 def transform_inverse(T: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) -> np.ndarray:
@@ -99,6 +105,7 @@ def transform_point(T: ArrayLike, p: ArrayLike) -> np.ndarray:
     """
     T = as_array(T, "T", (4, 4))
     p = as_array(p, "p", (3,))
+    same_batch((T, "T", 2), (p, "p", 1))
     return (T[..., :3, :3] @ p[..., None])[..., 0] + T[..., :3, 3]
 
 

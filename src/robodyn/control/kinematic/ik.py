@@ -305,7 +305,11 @@ def _solve_general(c, ic, fs, target, q0, args, rng, mode, nq) -> IKResult:
     k = _core()
     T, batch = _targets(target, mode)
     q0a = ic.neutral if q0 is None else as_array(q0, "q0", (nq,), finite=False)
-    shape = np.broadcast_shapes(batch, q0a.shape[:-1])
+    try:
+        shape = np.broadcast_shapes(batch, q0a.shape[:-1])
+    except ValueError:
+        raise ShapeError(f"the batch dimensions of target {batch} and q0 {q0a.shape[:-1]} do "
+                         "not broadcast") from None
     n = int(np.prod(shape))
     if n == 0:  # nothing reaches the kernel, which checks the values: check them here
         _check_empty_batch(T, q0a)
