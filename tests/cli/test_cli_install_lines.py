@@ -63,6 +63,17 @@ def test_view_without_viser_fails_before_simulating(monkeypatch, capsys, tmp_pat
     assert list(tmp_path.iterdir()) == []                  # nothing simulated, nothing written
 
 
+def test_run_scenario_with_view_checks_for_viser_first(monkeypatch, tmp_path):
+    from robodyn.cli.simulate import run_scenario
+    from robodyn.errors import InputError
+
+    monkeypatch.setitem(sys.modules, "viser", None)
+    lines: list[str] = []
+    with pytest.raises(InputError, match=r"robodyn\[viz\]"):
+        run_scenario("pendulum", out=tmp_path, view=True, echo=lines.append)
+    assert lines == [] and list(tmp_path.iterdir()) == []
+
+
 def test_default_output_folders_are_git_ignored():
     from robodyn.cli import simulate, tour
 

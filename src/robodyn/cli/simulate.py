@@ -214,6 +214,8 @@ def run_scenario(name: str, duration: float | None = None, dt: float | None = No
     if duration / dt > 5e6:
         raise InputError(f"{duration / dt:.3g} steps is too many (at most 5e6); "
                          "raise --dt or shorten --duration")
+    if view and out is not None:
+        _require_viser("view=True")  # before the simulation, not after it
     echo(f"{sc.name}: {sc.title}")
     echo(f"  duration {duration:g} s, dt {dt:g} s")
     t0 = time.perf_counter()
