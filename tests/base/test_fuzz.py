@@ -204,3 +204,28 @@ def test_fuzz_model_entry_points(which, data, request):
         np.testing.assert_allclose(res, np.swapaxes(res, -1, -2), rtol=1e-9, atol=1e-9)
     if fn == "frame_pose" and res is not None:
         _assert_rotation(res[..., :3, :3])
+
+
+class _Decay:
+    """ẋ = −x + u (cheap, pure Python)."""
+
+    nx, nu = 2, 1
+
+    def f(self, t, x, u):
+        return -x + u[0]
+
+
+@FUZZ
+@given(data=st.data())
+def test_fuzz_simulate_arguments(data):
+    times = st.sampled_from([0.1, 0.05, 0.0, -1.0, 1e-300, 1e13, np.nan, np.inf, 1e300])
+    t_final, dt = data.draw(times), data.draw(st.sampled_from([0.01, 0.05, 0.0, -0.01,
+                                                               np.nan, np.inf, 1e-300]))
+    x0 = data.draw(arrays((2,)))
+    integ = data.draw(st.sampled_from(["rk4", "euler", "dopri5", "rk4-adaptive", "bogus"]))
+    log_every = data.draw(st.sampled_from([1, 2, 0, -3]))
+    res = _check_outcome(lambda: rd.sim.simulate(_Decay(), x0, t_final, dt, integrator=integ,
+                                                 log_every=log_every, progress=False))
+    if res is not None:
+        assert np.isfinite(res.x).all() and np.isfinite(res.t).all()
+        assert (np.diff(res.t) > 0).all()
