@@ -15,7 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-_IOPTS = {"cache": True, "fastmath": False, "error_model": "numpy", "inline": "always"}
+# scalar in, scalars out: a plain call (no arrays to reference-count), LLVM inlines it
+_OPTS = {"cache": True, "fastmath": False, "error_model": "numpy"}
 
 SC_BIG = 1.0e5
 _INVPIO2 = 6.36619772367581382433e-01
@@ -32,7 +33,7 @@ _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, \
     -1.13596475577881948265e-11
 
 
-@njit(**_IOPTS)
+@njit(**_OPTS)
 def sincos(x):
     """(sin x, cos x) for |x| ≤ SC_BIG, branch-free: x = n π/2 + y, |y| ≤ π/4."""
     fn = np.rint(x * _INVPIO2)
@@ -59,7 +60,7 @@ def sincos(x):
     return (x if x == 0.0 else s), c  # sin(-0) = -0
 
 
-@njit(**_IOPTS)
+@njit(**_OPTS)
 def sincos1(x):
     """(sin x, cos x): ``sincos``, or libm's for |x| > SC_BIG and NaN (as the batches do)."""
     if abs(x) <= SC_BIG:
