@@ -4,11 +4,13 @@ Every call with arbitrary shapes, dtypes, NaN/∞, huge and tiny magnitudes, emp
 read-only and non-contiguous arrays must either raise a :class:`robodyn.errors.RobodynError`
 or return finite output (orthonormal where the output is a rotation). Anything else — a
 foreign exception, a RuntimeWarning, a NaN result — fails the test. CI-sized: derandomized,
-a bounded number of examples per entry point.
+a bounded number of examples per entry point (``ROBODYN_FUZZ_EXAMPLES=1200`` for a long run
+of ≈ 21,000 cases).
 """
 
 from __future__ import annotations
 
+import os
 import warnings
 
 import numpy as np
@@ -20,7 +22,9 @@ import robodyn as rd
 from robodyn import spatial as sp
 from robodyn.errors import RobodynError
 
-FUZZ = settings(max_examples=140, derandomize=True, deadline=None, database=None,
+EXAMPLES = int(os.environ.get("ROBODYN_FUZZ_EXAMPLES", "140"))
+"""Examples per test: 140 in CI (≈ 2,500 cases); a long run sets ROBODYN_FUZZ_EXAMPLES."""
+FUZZ = settings(max_examples=EXAMPLES, derandomize=True, deadline=None, database=None,
                 suppress_health_check=list(HealthCheck))
 
 VALUES = st.sampled_from([0.0, 1.0, -0.5, 0.3, 2.0, np.pi, 1e-300, -1e-300, 1e-12, 1e12,
