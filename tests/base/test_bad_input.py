@@ -256,3 +256,17 @@ def test_ik_mismatched_batches(irb):
     with pytest.raises(ShapeError, match="broadcast"):
         rd.inverse_kinematics(irb, "ee", np.broadcast_to(np.eye(4), (2, 4, 4)),
                               q0=np.zeros((3, 6)))
+
+
+@pytest.mark.parametrize("scale", [1e300, 1e200, 1e160])
+def test_huge_velocities_do_not_give_silent_nan(irb, scale):
+    z, big = np.zeros(6), np.full(6, scale)
+    for call in (lambda: rd.rnea(irb, z, big, z), lambda: rd.aba(irb, z, big, z),
+                 lambda: rd.coriolis_centrifugal(irb, z, big),
+                 lambda: rd.rnea(irb, np.zeros((2, 6)), big, z),
+                 lambda: rd.aba(irb, np.zeros((2, 6)), big, z),
+                 lambda: rd.rnea(irb, z, z, np.full(6, 1e308))):
+        with pytest.raises(NonFiniteError, match="overflowed"):
+            call()
+    tau = rd.rnea(irb, z, np.full(6, 1e100), z)  # large but representable
+    assert np.isfinite(tau).all()

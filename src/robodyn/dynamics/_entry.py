@@ -113,6 +113,16 @@ def arr(x, name: str, tail: tuple[int, ...], quat: tuple[int, ...] = ()) -> np.n
     return x
 
 
+def overflow_check(out: np.ndarray) -> np.ndarray:
+    """``out``, or NonFiniteError when finite inputs overflowed inside a kernel (velocities or
+    accelerations near 1e150 and beyond): a NaN or ∞ result is never returned silently."""
+    s = sum(out.tolist()) if out.ndim == 1 else float(out.sum())
+    if s - s != 0.0:  # NaN once any entry is NaN or ±∞
+        raise NonFiniteError("the result overflowed: the inputs (v, a, tau) are too large "
+                             "for float64 arithmetic")
+    return out
+
+
 def flatten(items: list[tuple[np.ndarray, str, tuple[int, ...]]]):
     """Broadcast the leading dims of validated arrays.
 

@@ -18,6 +18,7 @@ from robodyn.dynamics._entry import A1, EMPTY, F8, I64, P1, lazy
 from robodyn.dynamics._entry import arr as _arr
 from robodyn.dynamics._entry import cache as _cache
 from robodyn.dynamics._entry import flatten as _flatten
+from robodyn.dynamics._entry import overflow_check as _ovf
 from robodyn.dynamics._entry import parallel as _parallel
 from robodyn.dynamics._entry import raise_status as _raise
 from robodyn.dynamics._entry import run_batch as _run_batch
@@ -68,7 +69,7 @@ def aba(model: Model, q, v, tau, f_ext=None, *, passive: bool = False,
         st = _aba1(c.P, q, v, tau, out, mode)
         if st:
             _raise(st, _NAMES)
-        return out
+        return _ovf(out)
     items = [(_arr(q, "q", c.qs, c.quat), "q", c.qs), (_arr(v, "v", c.vs), "v", c.vs),
              (_arr(tau, "tau", c.vs), "tau", c.vs)]
     if f_ext is not None:
@@ -86,4 +87,4 @@ def aba(model: Model, q, v, tau, f_ext=None, *, passive: bool = False,
                         out.reshape(B * c.nv), mode)
     if st:
         _raise(st, _NAMES)
-    return out
+    return _ovf(out)

@@ -22,6 +22,7 @@ from robodyn.dynamics._entry import A1, EMPTY, F8, I64, P1, lazy
 from robodyn.dynamics._entry import arr as _arr
 from robodyn.dynamics._entry import cache as _cache
 from robodyn.dynamics._entry import flatten as _flatten
+from robodyn.dynamics._entry import overflow_check as _ovf
 from robodyn.dynamics._entry import parallel as _parallel
 from robodyn.dynamics._entry import raise_status as _raise
 from robodyn.dynamics._entry import run_batch as _run_batch
@@ -86,14 +87,14 @@ def _general(model: Model, q, v, a, f_ext, mode: int, wrench: bool = False):
         st = _rnea_block(c.P, Q, sq, V, sv, A, sa, tau.reshape(B * nv), mode, B)
         if st:
             _raise(st, _NAMES)
-        return tau
+        return _ovf(tau)
     W = np.empty((*bshape, nb, 6)) if wrench else None
     st = _run_batch(_rnea_many, _rnea_many_par, B, c.P, Q, sq, V, sv, A, sa, FE, sf,
                     tau.reshape(B * nv), W.reshape(B * nb * 6) if wrench else EMPTY,
                     6 * nb if wrench else 0, mode)
     if st:
         _raise(st, _NAMES)
-    return W if wrench else tau
+    return W if wrench else _ovf(tau)
 
 
 def rnea(model: Model, q, v, a, f_ext=None, *, passive: bool = False,
@@ -129,7 +130,7 @@ def rnea(model: Model, q, v, a, f_ext=None, *, passive: bool = False,
         st = _rnea1(c.P, q, v, a, tau, mode)
         if st:
             _raise(st, _NAMES)
-        return tau
+        return _ovf(tau)
     return _general(model, q, v, a, f_ext, mode)
 
 
@@ -191,7 +192,7 @@ def coriolis_centrifugal(model: Model, q, v) -> np.ndarray:
         st = _rnea1(c.P, q, v, v, tau, USE_V)
         if st:
             _raise(st, _NAMES)
-        return tau
+        return _ovf(tau)
     return _general(model, q, v, None, None, USE_V)
 
 
@@ -216,7 +217,7 @@ def nonlinear_effects(model: Model, q, v) -> np.ndarray:
         st = _rnea1(c.P, q, v, v, tau, _NLE)
         if st:
             _raise(st, _NAMES)
-        return tau
+        return _ovf(tau)
     return _general(model, q, v, None, None, _NLE)
 
 
