@@ -66,12 +66,13 @@ def random_tree(rng, floating: bool, kinds=ALL_KINDS, armature: bool = False,
         a2 = np.cross(a1, _unit(rng))
         a2 /= np.linalg.norm(a2)
         k = L.KIND_NV[L.K_REVOLUTE if kind == "fixed" else
-                      {"revolute": 1, "prismatic": 2, "spherical": 4, "planar": 5,
+                      {"revolute": 1, "prismatic": 2, "free": 3, "spherical": 4, "planar": 5,
                        "translation": 6, "universal": 7, "helical": 8}[kind]]
         j = JointSpec(kind, _placement(rng), a1, a2, pitch=rng.uniform(-0.3, 0.3),
-                      # (armature on planar joints: Pinocchio's acts on the local velocity)
+                      # (armature on planar and free joints: Pinocchio's acts on the local
+                      # velocity)
                       armature=rng.uniform(0.01, 0.1, k)
-                      if armature and kind not in ("fixed", "planar") else None,
+                      if armature and kind not in ("fixed", "planar", "free") else None,
                       damping=rng.uniform(0.01, 0.1, k) if damping and kind != "fixed"
                       else None)
         m, c, I = _inertia(rng)

@@ -21,9 +21,13 @@ from robodyn.model.joints import (
 from robodyn.model.joints import _joint as J
 
 
-@pytest.fixture(scope="module", params=[False, True], ids=["fixed-base", "floating-base"])
+@pytest.fixture(scope="module", params=["fixed", "floating", "free-mid-tree"])
 def tree(request):
-    return random_tree(np.random.default_rng(3), floating=request.param)
+    rng = np.random.default_rng(3)
+    if request.param == "free-mid-tree":
+        return random_tree(rng, floating=False, kinds=("revolute", "free", "spherical",
+                                                       "planar", "universal"))
+    return random_tree(rng, floating=request.param == "floating")
 
 
 def test_kinds_extend_joint_type():

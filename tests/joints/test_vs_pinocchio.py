@@ -18,16 +18,23 @@ def _rel(x, y) -> float:
     return float(np.abs(x - y).max() / max(1.0, np.abs(y).max()))
 
 
-@pytest.fixture(scope="module", params=[False, True], ids=["fixed-base", "floating-base"])
+MID_TREE_FREE = ("revolute", "free", "universal", "spherical", "helical", "prismatic")
+
+
+@pytest.fixture(scope="module", params=["fixed", "floating", "free-mid-tree"])
 def case(request):
-    rng = np.random.default_rng(7 + request.param)
-    tree = random_tree(rng, floating=request.param, armature=True)
+    rng = np.random.default_rng({"fixed": 7, "floating": 8, "free-mid-tree": 9}[request.param])
+    if request.param == "free-mid-tree":  # a free joint (URDF floating) inside the tree
+        tree = random_tree(rng, floating=False, kinds=MID_TREE_FREE, armature=True)
+    else:
+        tree = random_tree(rng, floating=request.param == "floating", armature=True)
     return tree, JointCore(tree), pin_model(tree), rng
 
 
 def test_pinocchio_twin_has_every_dof(case):
     tree, _, model, _ = case
-    assert (model.nq, model.nv) == (tree.nq + 1, tree.nv)  # planar: (cos θ, sin θ)
+    n_planar = sum(b.joint.kind == 5 for b in tree.bodies)  # planar: (cos θ, sin θ)
+    assert (model.nq, model.nv) == (tree.nq + n_planar, tree.nv)
 
 
 def test_frames_and_jacobians(case):
