@@ -270,3 +270,15 @@ def test_huge_velocities_do_not_give_silent_nan(irb, scale):
             call()
     tau = rd.rnea(irb, z, np.full(6, 1e100), z)  # large but representable
     assert np.isfinite(tau).all()
+
+
+def test_overflowing_products_are_refused():
+    big = np.full(4, 1e200)
+    with pytest.raises(NonFiniteError, match="overflowed"):
+        sp.quat_multiply(big, big)
+    T = np.eye(4)
+    T[:3, :3] = 1e200
+    with pytest.raises(NonFiniteError, match="overflowed"):
+        sp.transform_compose(T, T)
+    with pytest.raises(NonFiniteError, match="overflowed"):
+        sp.transform_point(T, np.full(3, 1e200))

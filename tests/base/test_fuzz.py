@@ -40,10 +40,12 @@ def arrays(draw, tail: tuple[int, ...]):
         tail = draw(st.sampled_from([(), (1,), (tail[-1] + 1,) if tail else (2,), (0,)]))
     shape = (*batch, *tail)
     n = int(np.prod(shape, dtype=np.int64))
-    kind = draw(st.sampled_from(["normal"] * 6 + ["special"] * 3 + ["mixed"]))
-    if kind == "normal":
+    kind = draw(st.sampled_from(["normal"] * 5 + ["scaled"] + ["special"] * 3 + ["mixed"]))
+    if kind in ("normal", "scaled"):
         seed = draw(st.integers(0, 2**31))
         a = np.random.default_rng(seed).normal(size=shape)
+        if kind == "scaled":  # finite but huge or tiny: overflow and underflow inside
+            a = a * draw(st.sampled_from([1e-300, 1e-160, 1e50, 1e100, 1e160, 1e200, 1e300]))
     else:
         vals = draw(st.lists(VALUES, min_size=n, max_size=n)) if n else []
         a = np.array(vals, dtype=float).reshape(shape)

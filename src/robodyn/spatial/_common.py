@@ -7,7 +7,13 @@ from collections.abc import Iterable
 import numpy as np
 
 from robodyn._checks import as_array
-from robodyn.errors import InputError, NotOnManifoldError, ShapeError, SingularityError
+from robodyn.errors import (
+    InputError,
+    NonFiniteError,
+    NotOnManifoldError,
+    ShapeError,
+    SingularityError,
+)
 
 ROT_TOL = 1e-6  # default tolerance on max |C^T C - I| for rotation-matrix arguments
 QUAT_ZERO = 1e-10  # quaternions with a smaller norm are rejected as zero
@@ -118,6 +124,17 @@ def same_batch(*args: tuple[np.ndarray, str, int]) -> None:
     except ValueError:
         desc = ", ".join(f"{n} {a.shape}" for a, n, _ in args)
         raise ShapeError(f"the batch dimensions do not broadcast: {desc}") from None
+
+
+def finite_result(f, what: str):
+    """``f()`` with float warnings silenced; NonFiniteError naming ``what`` when finite
+    inputs overflowed into a NaN or ∞ result."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        res = f()
+    if not np.isfinite(res).all():
+        raise NonFiniteError(f"{what}: the result overflowed (the inputs are too large for "
+                             "float64 arithmetic)")
+    return res
 
 
 def raise_singular(mask: np.ndarray, what: str) -> None:

@@ -18,6 +18,7 @@ from robodyn.spatial._common import (
     ROT_TOL,
     ROTVEC_MAX,
     check_angle,
+    finite_result,
     quat_arg,
     rotmat_arg,
     same_batch,
@@ -186,7 +187,7 @@ def quat_multiply(p: ArrayLike, q: ArrayLike) -> np.ndarray:
     """
     p, q = as_array(p, "p", (4,)), as_array(q, "q", (4,))
     same_batch((p, "p", 1), (q, "q", 1))
-    return _mul(p, q)
+    return finite_result(lambda: _mul(p, q), "quat_multiply")
 
 
 def quat_conjugate(q: ArrayLike) -> np.ndarray:

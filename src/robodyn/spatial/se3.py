@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
 from robodyn.errors import NotOnManifoldError, ShapeError
-from robodyn.spatial._common import ROT_TOL, SKEW_MAP, rotmat_arg, same_batch
+from robodyn.spatial._common import ROT_TOL, SKEW_MAP, finite_result, rotmat_arg, same_batch
 from robodyn.spatial.quaternion import _exp, _from_rotmat, _log, _to_rotmat
 from robodyn.spatial.rotvec import so3_jacobian
 
@@ -71,7 +71,7 @@ def transform_compose(T1: ArrayLike, T2: ArrayLike) -> np.ndarray:
     """
     T1, T2 = as_array(T1, "T1", (4, 4)), as_array(T2, "T2", (4, 4))
     same_batch((T1, "T1", 2), (T2, "T2", 2))
-    return T1 @ T2
+    return finite_result(lambda: T1 @ T2, "transform_compose")
 
 
 def transform_inverse(T: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) -> np.ndarray:
@@ -106,7 +106,8 @@ def transform_point(T: ArrayLike, p: ArrayLike) -> np.ndarray:
     T = as_array(T, "T", (4, 4))
     p = as_array(p, "p", (3,))
     same_batch((T, "T", 2), (p, "p", 1))
-    return (T[..., :3, :3] @ p[..., None])[..., 0] + T[..., :3, 3]
+    return finite_result(lambda: (T[..., :3, :3] @ p[..., None])[..., 0] + T[..., :3, 3],
+                         "transform_point")
 
 
 def adjoint(T: ArrayLike) -> np.ndarray:
