@@ -1,0 +1,14 @@
+"""Type aliases for robodyn's public annotations: ``ArrayLike`` in, ``FloatArray`` out.
+
+Inputs (q, v, a, tau, ...) take anything ``np.asarray`` takes; outputs are float64 arrays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+"""A float64 array: what robodyn's numerical functions return."""
+
+__all__ = ["ArrayLike", "FloatArray", "NDArray"]
