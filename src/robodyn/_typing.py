@@ -5,10 +5,15 @@ Inputs (q, v, a, tau, ...) take anything ``np.asarray`` takes; outputs are float
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
 """A float64 array: what robodyn's numerical functions return."""
 
-__all__ = ["ArrayLike", "FloatArray", "NDArray"]
+FrameRefs = str | int | Sequence[str | int]
+"""One frame (name or index) or several."""
+
+__all__ = ["ArrayLike", "FloatArray", "FrameRefs", "NDArray"]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from robodyn._checks import check_base_quaternions as _check_quat
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.dynamics import _aba as K
 from robodyn.dynamics import _aba_block as KB
 from robodyn.dynamics._entry import A1, EMPTY, F8, I64, P1, lazy
@@ -40,8 +41,9 @@ _BASE = USE_V | USE_A | USE_GRAVITY  # USE_V / USE_A: check v and tau for finite
 _DAMPED = _BASE | USE_DAMPING
 
 
-def aba(model: Model, q, v, tau, f_ext=None, *, passive: bool = False,
-        damping: bool | None = None) -> np.ndarray:
+def aba(model: Model, q: ArrayLike, v: ArrayLike, tau: ArrayLike, f_ext: ArrayLike | None = None,
+        *, passive: bool = False,
+        damping: bool | None = None) -> FloatArray:
     """Forward dynamics: the accelerations a (..., nv) with M a + b + g = τ + Σ J_iᵀ F_ext,i.
 
     q (..., nq), v and tau (..., nv); ``f_ext`` optional (..., nb, 6) wrenches

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from robodyn._checks import check_base_quaternions as _check_quat
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.dynamics import _crba as K
 from robodyn.dynamics import _crba_block as KB
 from robodyn.dynamics._entry import A1, F8, I64, O2, P1, lazy
@@ -57,7 +58,7 @@ def _batched(model: Model, q, many, many_par) -> np.ndarray:
     return M
 
 
-def mass_matrix(model: Model, q) -> np.ndarray:
+def mass_matrix(model: Model, q: ArrayLike) -> FloatArray:
     """M(q) (..., nv, nv), symmetric positive definite, armature on the diagonal (CRBA).
 
     >>> import robodyn as rd
@@ -84,7 +85,7 @@ def mass_matrix(model: Model, q) -> np.ndarray:
     return _batched(model, q, _crba_many, _crba_many_par)
 
 
-def inverse_mass_matrix(model: Model, q) -> np.ndarray:
+def inverse_mass_matrix(model: Model, q: ArrayLike) -> FloatArray:
     """M(q)⁻¹ (..., nv, nv) from the branch-sparse factorization M = Lᵀ L.
 
     Raises :class:`~robodyn.errors.InputError` when M is singular (a massless

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray, FrameRefs
 from robodyn.dynamics.articulated_body import aba
 from robodyn.dynamics.composite_rigid_body import inverse_mass_matrix
 from robodyn.errors import InputError, ShapeError
@@ -79,7 +80,8 @@ def _single(model: Model, q, v, name: str = "v"):
     return q, v
 
 
-def contact_kinematics(model: Model, q, v, contact_frames, axes: str = "xyz"):
+def contact_kinematics(model: Model, q: ArrayLike, v: ArrayLike, contact_frames: FrameRefs,
+                       axes: str = "xyz") -> tuple[FloatArray, FloatArray, FloatArray]:
     """(J_c (m, nv), J̇_c u (m,), r_C (n_c, 3)): the stacked rows ``axes`` of the contact
     points' world-aligned Jacobians, their acceleration bias and their positions.
 
@@ -123,9 +125,11 @@ def _nonzero_rows(J: np.ndarray) -> np.ndarray:
     return n > 1e-12 * max(1.0, float(n.max(initial=0.0)))
 
 
-def constrained_forward_dynamics(model: Model, q, v, tau, contact_frames,
+def constrained_forward_dynamics(model: Model, q: ArrayLike, v: ArrayLike, tau: ArrayLike,
+                                 contact_frames: FrameRefs,
                                  baumgarte: tuple[float, float] = (0.0, 0.0), *,
-                                 anchors=None, axes: str = "xyz", f_ext=None,
+                                 anchors: ArrayLike | None = None, axes: str = "xyz",
+                                 f_ext: ArrayLike | None = None,
                                  passive: bool = False, damping: bool | None = None,
                                  ) -> tuple[np.ndarray, np.ndarray]:
     """(u̇ (nv,), F_c (n_c, len(axes))): forward dynamics with the contact points held.
@@ -188,7 +192,8 @@ def _projector_parts(model: Model, q, contact_frames, axes: str):
     return J, inverse_mass_matrix(model, q)
 
 
-def constraint_projector(model: Model, q, contact_frames, axes: str = "xyz") -> np.ndarray:
+def constraint_projector(model: Model, q: ArrayLike, contact_frames: FrameRefs,
+                         axes: str = "xyz") -> FloatArray:
     """P_c = I − M⁻¹ J_cᵀ (J_c M⁻¹ J_cᵀ)⁻¹ J_c (nv, nv), the dynamically consistent projector
     onto the velocities the contacts allow (J_c P_c = 0, P_c² = P_c).
 
@@ -206,7 +211,8 @@ def constraint_projector(model: Model, q, contact_frames, axes: str = "xyz") -> 
     return np.eye(model.nv) - JMi.T @ _solve_psd(JMi @ J.T, J)
 
 
-def impact_map(model: Model, q, v, contact_frames, axes: str = "xyz") -> np.ndarray:
+def impact_map(model: Model, q: ArrayLike, v: ArrayLike, contact_frames: FrameRefs,
+               axes: str = "xyz") -> FloatArray:
     """u⁺ = P_c u⁻: the velocity after a perfectly inelastic impact of the contact points.
 
     The contacts stop (J_c u⁺ = 0) and the generalized momentum changes only

@@ -21,6 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from robodyn._checks import as_array
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.dynamics.composite_rigid_body import mass_matrix
 from robodyn.dynamics.lagrange import Spring, spring_potential
 from robodyn.dynamics.projected_newton_euler import body_com_jacobians
@@ -55,7 +56,7 @@ def _mass(model: Model) -> float:
     return model.total_mass
 
 
-def generalized_momentum(model: Model, q, v) -> np.ndarray:
+def generalized_momentum(model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
     """p = ∂T/∂q̇ = M(q) q̇ (..., nv).
 
     >>> import numpy as np
@@ -67,7 +68,7 @@ def generalized_momentum(model: Model, q, v) -> np.ndarray:
     return (mass_matrix(model, q) @ v[..., None])[..., 0]
 
 
-def kinetic_energy(model: Model, q, v) -> np.ndarray | float:
+def kinetic_energy(model: Model, q: ArrayLike, v: ArrayLike) -> np.ndarray | float:
     """T = ½ q̇ᵀ M(q) q̇ [J], shape (...) (a float for one state).
 
     >>> import numpy as np
@@ -80,7 +81,8 @@ def kinetic_energy(model: Model, q, v) -> np.ndarray | float:
     return float(T) if T.ndim == 0 else T
 
 
-def potential_energy(model: Model, q, springs: Sequence[Spring] = ()) -> np.ndarray | float:
+def potential_energy(model: Model, q: ArrayLike,
+                     springs: Sequence[Spring] = ()) -> np.ndarray | float:
     """U = −m g_Iᵀ r_IS (+ Σ ½ k (d − d0)² of ``springs``) [J], shape (...).
 
     Zero when the CoM is at the world origin's height.
@@ -100,7 +102,8 @@ def potential_energy(model: Model, q, springs: Sequence[Spring] = ()) -> np.ndar
     return float(U) if np.ndim(U) == 0 else U
 
 
-def total_energy(model: Model, q, v, springs: Sequence[Spring] = ()) -> np.ndarray | float:
+def total_energy(model: Model, q: ArrayLike, v: ArrayLike,
+                 springs: Sequence[Spring] = ()) -> np.ndarray | float:
     """E = T + U [J], shape (...).
 
     >>> import numpy as np
@@ -112,7 +115,8 @@ def total_energy(model: Model, q, v, springs: Sequence[Spring] = ()) -> np.ndarr
     return float(E) if np.ndim(E) == 0 else E
 
 
-def hamiltonian(model: Model, q, v, springs: Sequence[Spring] = ()) -> np.ndarray | float:
+def hamiltonian(model: Model, q: ArrayLike, v: ArrayLike,
+                springs: Sequence[Spring] = ()) -> np.ndarray | float:
     """H = pᵀ q̇ − L = T + U with p = M q̇ (a natural system: T quadratic in q̇) [J].
 
     >>> import numpy as np
@@ -128,7 +132,7 @@ def hamiltonian(model: Model, q, v, springs: Sequence[Spring] = ()) -> np.ndarra
     return float(H) if H.ndim == 0 else H
 
 
-def linear_momentum(model: Model, q, v) -> np.ndarray:
+def linear_momentum(model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
     """p = Σ m_i ṙ_Si = m J_S u (..., 3), world coordinates [kg m/s].
 
     >>> import numpy as np
@@ -150,7 +154,8 @@ def _about(model: Model, q: np.ndarray, about) -> np.ndarray:
     return as_array(about, "about", (3,))
 
 
-def angular_momentum(model: Model, q, v, about: str | Sequence[float] = "com") -> np.ndarray:
+def angular_momentum(model: Model, q: ArrayLike, v: ArrayLike,
+                     about: str | Sequence[float] = "com") -> FloatArray:
     """L_O = Σ m_i (r_Si − r_O) × ṙ_Si + C_IBi Θ_Si Ω_i (..., 3), world coordinates [kg m²/s].
 
     ``about``: "com" (centroidal, L_G; default), "world" (the world origin) or a
@@ -177,7 +182,7 @@ def angular_momentum(model: Model, q, v, about: str | Sequence[float] = "com") -
     return L
 
 
-def centroidal_momentum_matrix(model: Model, q) -> np.ndarray:
+def centroidal_momentum_matrix(model: Model, q: ArrayLike) -> FloatArray:
     """A_G (..., 6, nv) with h_G = (p, L_G) = A_G u (linear rows first, like [J_P; J_R]).
 
         A_G = Σ_i [ m_i J_Si ;  m_i [r_Si − r_G]× J_Si + C_IBi Θ_Si J_Ri ]
@@ -207,7 +212,7 @@ def centroidal_momentum_matrix(model: Model, q) -> np.ndarray:
     return A
 
 
-def centroidal_momentum(model: Model, q, v) -> np.ndarray:
+def centroidal_momentum(model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
     """h_G = (p, L_G) = A_G(q) u (..., 6): linear and angular momentum about the CoM.
 
     >>> import numpy as np

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robodyn._checks import as_array
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError
 from robodyn.model.joint import JointType
 from robodyn.model.model import Model
@@ -272,7 +273,7 @@ def _check_springs(model: Model, springs) -> tuple[Spring, ...]:
     return springs
 
 
-def lagrange_mass_matrix(model: Model, q) -> np.ndarray:
+def lagrange_mass_matrix(model: Model, q: ArrayLike) -> FloatArray:
     """M(q) = ∂²T/∂q̇² (nv, nv), the Hessian of the kinetic energy in q̇ (armature included).
 
     >>> import numpy as np
@@ -286,7 +287,7 @@ def lagrange_mass_matrix(model: Model, q) -> np.ndarray:
     return _mass_matrix(model, q)
 
 
-def christoffel_symbols(model: Model, q) -> np.ndarray:
+def christoffel_symbols(model: Model, q: ArrayLike) -> FloatArray:
     """Γ (nv, nv, nv): Γ_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i), so b_i = Σ Γ_ijk q̇_j q̇_k.
 
     ∂M/∂q by the complex step (exact to rounding). For a floating base the
@@ -306,7 +307,7 @@ def christoffel_symbols(model: Model, q) -> np.ndarray:
                   - np.einsum("ijk->ijk", dM))
 
 
-def coriolis_matrix(model: Model, q, v) -> np.ndarray:
+def coriolis_matrix(model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
     """C(q, q̇) (nv, nv) with C q̇ = b: C_ij = Σ_k Γ_ijk q̇_k (+ the Hamel term for a floating base).
 
     With this choice (the Christoffel one) Ṁ − 2C is skew-symmetric for a
@@ -330,7 +331,7 @@ def coriolis_matrix(model: Model, q, v) -> np.ndarray:
     return C
 
 
-def spring_potential(model: Model, q, springs: Sequence[Spring]) -> float:
+def spring_potential(model: Model, q: ArrayLike, springs: Sequence[Spring]) -> float:
     """Σ_j U_Ej = Σ_j ½ k_j (d_j(q) − d0_j)² [J].
 
     >>> import numpy as np
@@ -344,7 +345,7 @@ def spring_potential(model: Model, q, springs: Sequence[Spring]) -> float:
     return float(_potential(model, q, _check_springs(model, springs), gravity=False))
 
 
-def spring_forces(model: Model, q, springs: Sequence[Spring]) -> np.ndarray:
+def spring_forces(model: Model, q: ArrayLike, springs: Sequence[Spring]) -> FloatArray:
     """∂U_E/∂q (nv,): the springs' part of the potential forces (τ_spring = −∂U_E/∂q).
 
     >>> import numpy as np
@@ -359,7 +360,8 @@ def spring_forces(model: Model, q, springs: Sequence[Spring]) -> np.ndarray:
     return _grad(lambda e: _potential(model, q, springs, e, gravity=False), model, q)
 
 
-def lagrange_dynamics(model: Model, q, v=None, springs: Sequence[Spring] = ()) -> tuple[
+def lagrange_dynamics(model: Model, q: ArrayLike, v: ArrayLike | None = None,
+                      springs: Sequence[Spring] = ()) -> tuple[
         np.ndarray, np.ndarray, np.ndarray]:
     """(M, b, g) by Lagrange II: M = ∂²T/∂q̇², b from the Christoffel symbols, g = ∂U/∂q.
 

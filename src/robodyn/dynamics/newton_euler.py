@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from robodyn._checks import check_base_quaternions as _check_quat
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.dynamics import _blocks as KB
 from robodyn.dynamics import _rnea as K
 from robodyn.dynamics._entry import A1, EMPTY, F8, I64, P1, lazy
@@ -97,8 +98,9 @@ def _general(model: Model, q, v, a, f_ext, mode: int, wrench: bool = False):
     return W if wrench else _ovf(tau)
 
 
-def rnea(model: Model, q, v, a, f_ext=None, *, passive: bool = False,
-         damping: bool | None = None) -> np.ndarray:
+def rnea(model: Model, q: ArrayLike, v: ArrayLike, a: ArrayLike, f_ext: ArrayLike | None = None, *,
+         passive: bool = False,
+         damping: bool | None = None) -> FloatArray:
     """Inverse dynamics: τ = M(q) a + b(q, v) + g(q) − Σ_i J_iᵀ F_ext,i (rigid body).
 
     q (..., nq), v and a (..., nv) (u and u̇ for a floating base: world-frame
@@ -134,7 +136,7 @@ def rnea(model: Model, q, v, a, f_ext=None, *, passive: bool = False,
     return _general(model, q, v, a, f_ext, mode)
 
 
-def gravity_forces(model: Model, q) -> np.ndarray:
+def gravity_forces(model: Model, q: ArrayLike) -> FloatArray:
     """Generalized gravity g(q) = RNEA(q, 0, 0), shape (..., nv).
 
     >>> import robodyn as rd
@@ -167,7 +169,7 @@ def gravity_forces(model: Model, q) -> np.ndarray:
     return tau
 
 
-def coriolis_centrifugal(model: Model, q, v) -> np.ndarray:
+def coriolis_centrifugal(model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
     """Coriolis and centrifugal forces b(q, v) = RNEA(q, v, 0) − g(q), shape (..., nv).
 
     Pure rigid-body term: no gravity, no damping.
@@ -196,7 +198,7 @@ def coriolis_centrifugal(model: Model, q, v) -> np.ndarray:
     return _general(model, q, v, None, None, USE_V)
 
 
-def nonlinear_effects(model: Model, q, v) -> np.ndarray:
+def nonlinear_effects(model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
     """b(q, v) + g(q) = RNEA(q, v, 0) without damping, shape (..., nv).
 
     >>> import robodyn as rd
@@ -221,7 +223,7 @@ def nonlinear_effects(model: Model, q, v) -> np.ndarray:
     return _general(model, q, v, None, None, _NLE)
 
 
-def passive_forces(model: Model, v) -> np.ndarray:
+def passive_forces(model: Model, v: ArrayLike) -> FloatArray:
     """Viscous joint damping as a generalized force, τ_passive = −D v, shape (..., nv).
 
     With it the equations of motion read M a + b + g = τ + τ_passive; ``rnea``
@@ -241,8 +243,9 @@ def passive_forces(model: Model, v) -> np.ndarray:
     return -np.asarray(model.damping) * v
 
 
-def joint_reaction_wrenches(model: Model, q, v, a, f_ext=None, *,
-                            frame: str = "world") -> np.ndarray:
+def joint_reaction_wrenches(model: Model, q: ArrayLike, v: ArrayLike, a: ArrayLike,
+                            f_ext: ArrayLike | None = None, *,
+                            frame: str = "world") -> FloatArray:
     """The wrench each joint transmits from the parent to its child body, (..., nb, 6).
 
     Row i is F_i = (f, n), the total force and moment that body i's parent (or

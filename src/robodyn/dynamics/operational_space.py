@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robodyn._checks import as_array
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.dynamics.composite_rigid_body import mass_matrix
 from robodyn.dynamics.newton_euler import coriolis_centrifugal, gravity_forces
 from robodyn.errors import InputError, ShapeError, SingularityError
@@ -115,9 +116,10 @@ def _single(q, model: Model) -> np.ndarray:
     return np.ascontiguousarray(q)
 
 
-def operational_space_inertia(model: Model, q, frame: str | int | None = None, *, J=None,
+def operational_space_inertia(model: Model, q: ArrayLike, frame: str | int | None = None, *,
+                              J: ArrayLike | None = None,
                               rows: str = "pose", reference: str = "world_aligned",
-                              damping: float = 0.0, rcond: float = 1e-12) -> np.ndarray:
+                              damping: float = 0.0, rcond: float = 1e-12) -> FloatArray:
     """Λ = (J M⁻¹ Jᵀ)⁻¹ (m, m): the end-effector inertia seen at ``frame``.
 
     J is ``frame``'s Jacobian (``rows``: "pose" 6 rows, "position" or "rotation"
@@ -159,8 +161,8 @@ def _jacobian_arg(model, q, frame, J, rows, reference):
     return J
 
 
-def dynamically_consistent_inverse(M, J, damping: float = 0.0,
-                                   rcond: float = 1e-12) -> np.ndarray:
+def dynamically_consistent_inverse(M: ArrayLike, J: ArrayLike, damping: float = 0.0,
+                                   rcond: float = 1e-12) -> FloatArray:
     """J̄ = M⁻¹ Jᵀ Λ (nv, m), Λ = (J M⁻¹ Jᵀ)⁻¹: J J̄ = I, and J̄ᵀ maps τ to the task force.
 
     From matrices M (nv, nv) and J (m, nv) directly.
@@ -183,7 +185,8 @@ def dynamically_consistent_inverse(M, J, damping: float = 0.0,
     return X @ Lam
 
 
-def operational_space_dynamics(model: Model, q, v, frame: str | int, *, rows: str = "pose",
+def operational_space_dynamics(model: Model, q: ArrayLike, v: ArrayLike, frame: str | int, *,
+                               rows: str = "pose",
                                reference: str = "world_aligned", damping: float = 0.0,
                                rcond: float = 1e-12) -> OperationalSpace:
     """Λ, μ, p (and J, J̄, J̇ q̇) of ``frame`` at one state: Λ ẇ_e + μ + p = F_e.
@@ -266,9 +269,12 @@ def _selection(model: Model, actuated) -> np.ndarray:
     return S
 
 
-def support_consistent_inverse_dynamics(model: Model, q, v, qdd_des,
+def support_consistent_inverse_dynamics(model: Model, q: ArrayLike, v: ArrayLike,
+                                        qdd_des: ArrayLike,
                                         contact_frames: Sequence[str | int], *,
-                                        tau0=None, actuated=None, rows: str = "position",
+                                        tau0: ArrayLike | None = None,
+                                        actuated: Sequence[str | int] | None = None,
+                                        rows: str = "position",
                                         rcond: float = 1e-10) -> SupportConsistentID:
     """τ* = (N_cᵀ Sᵀ)⁺ N_cᵀ (M u̇* + b + g) + 𝒩(N_cᵀ Sᵀ) τ0*, for contacts at ``contact_frames``.
 

@@ -28,6 +28,7 @@ from typing import NamedTuple
 import numpy as np
 
 from robodyn._checks import as_array
+from robodyn._typing import ArrayLike
 from robodyn.errors import ModelError
 from robodyn.kinematics import forward_kinematics, frame_acceleration_bias, frame_jacobian
 from robodyn.model.model import Model
@@ -67,7 +68,7 @@ def _body_frame(model: Model, i: int) -> tuple[int, np.ndarray]:
     return best
 
 
-def body_com_jacobians(model: Model, q, v=None) -> BodyJacobians:
+def body_com_jacobians(model: Model, q: ArrayLike, v: ArrayLike | None = None) -> BodyJacobians:
     """J_Si (world) and J_Ri (body frame) of every body's CoM, and J̇ u if ``v`` is given.
 
     Batched over the leading dimensions of q (..., nq) and v (..., nv).
@@ -117,7 +118,8 @@ def body_com_jacobians(model: Model, q, v=None) -> BodyJacobians:
     return BodyJacobians(J_S, J_R, C, r_S, dS, dR)
 
 
-def projected_newton_euler(model: Model, q, v=None) -> tuple[np.ndarray, np.ndarray,
+def projected_newton_euler(model: Model, q: ArrayLike,
+                           v: ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray,
                                                                np.ndarray]:
     """(M, b, g) from the lecture's projected Newton-Euler sums, per body.
 
