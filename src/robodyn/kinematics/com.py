@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from robodyn._checks import check_base_quaternions
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import ModelError
 from robodyn.kinematics._base import D, K, ModelCache, batch_q, cache, is_q, raise_status
 from robodyn.model.model import Model
@@ -52,7 +53,7 @@ def _com(model: Model, q, want_j: bool):
     return com.reshape(*batch, 3), J.reshape(*batch, 3, nj)
 
 
-def center_of_mass(model: Model, q) -> np.ndarray:
+def center_of_mass(model: Model, q: ArrayLike) -> FloatArray:
     """I_r_IS (..., 3): the world position of the robot's centre of mass at q (..., nq).
 
     >>> import numpy as np
@@ -66,7 +67,7 @@ def center_of_mass(model: Model, q) -> np.ndarray:
     return _com(model, q, False)[0]
 
 
-def com_jacobian(model: Model, q) -> np.ndarray:
+def com_jacobian(model: Model, q: ArrayLike) -> FloatArray:
     """J_S (..., 3, nv) with ṙ_IS = J_S u (world coordinates).
 
     >>> import numpy as np

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray, FrameRefs
 from robodyn.errors import InputError
 from robodyn.kinematics.jacobians import frame_jacobian
 from robodyn.model.model import Model
@@ -30,7 +31,8 @@ __all__ = ["ContactAnalysis", "contact_analysis", "contact_jacobian"]
 _ROWS = {"position": 3, "pose": 6}
 
 
-def contact_jacobian(model: Model, q, frames, rows: str = "position") -> np.ndarray:
+def contact_jacobian(model: Model, q: ArrayLike, frames: FrameRefs,
+                     rows: str = "position") -> FloatArray:
     """J_c (..., k n_c, nv): world-aligned Jacobians of the contact ``frames`` stacked.
 
     ``rows="position"`` (point contacts: J_P of each frame origin, k = 3) or
@@ -98,7 +100,7 @@ def _scalar(x):
     return int(x) if np.ndim(x) == 0 else x
 
 
-def contact_analysis(model: Model, q, frames, rows: str = "position",
+def contact_analysis(model: Model, q: ArrayLike, frames: FrameRefs, rows: str = "position",
                      tol: float | None = None) -> ContactAnalysis:
     """Rank analysis of the contacts at ``frames`` (see :class:`ContactAnalysis`).
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from robodyn._checks import check_base_quaternions
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.kinematics._base import (
     _KEY,
     F64,
@@ -62,7 +63,7 @@ class Kinematics:
 
     __slots__ = ("_c", "body_poses")
 
-    def __init__(self, model: Model, body_poses: np.ndarray):
+    def __init__(self, model: Model, body_poses: np.ndarray) -> None:
         self._c = cache(model)
         self.body_poses = body_poses
 
@@ -74,11 +75,11 @@ class Kinematics:
     def batch_shape(self) -> tuple[int, ...]:
         return self.body_poses.shape[:-3]
 
-    def body_pose(self, body: str | int) -> np.ndarray:
+    def body_pose(self, body: str | int) -> FloatArray:
         """world_T_body (..., 4, 4) of a body (name or index)."""
         return self.body_poses[..., self._c.model.body_index(body), :, :]
 
-    def frame_pose(self, frame: str | int) -> np.ndarray:
+    def frame_pose(self, frame: str | int) -> FloatArray:
         """world_T_frame (..., 4, 4) = world_T_body · body_T_frame."""
         c = self._c
         f = c.model.frame(frame)
@@ -86,7 +87,7 @@ class Kinematics:
             return np.broadcast_to(f.placement, (*self.batch_shape, 4, 4)).copy()
         return self.body_poses[..., f.body, :, :] @ f.placement
 
-    def frame_poses(self) -> np.ndarray:
+    def frame_poses(self) -> FloatArray:
         """world_T_frame (..., nf, 4, 4) of every frame, in ``model.frames`` order."""
         core = self._c.model.core
         ext = np.concatenate([self.body_poses,
@@ -94,7 +95,7 @@ class Kinematics:
         return ext[..., core.frame_body, :, :] @ core.frame_placement
 
     def frame_jacobian(self, frame: str | int, reference: str = "world_aligned",
-                       point=None) -> np.ndarray:
+                       point: ArrayLike | None = None) -> FloatArray:
         """Like :func:`robodyn.kinematics.frame_jacobian`, from these poses: (..., 6, nv)."""
         c = self._c
         fs = c.spec(frame) if point is None else c.point_spec(frame, point)
@@ -128,7 +129,7 @@ def _kin(c: ModelCache, T: np.ndarray) -> Kinematics:
     return k
 
 
-def forward_kinematics(model: Model, q, out: np.ndarray | None = None) -> Kinematics:
+def forward_kinematics(model: Model, q: ArrayLike, out: np.ndarray | None = None) -> Kinematics:
     """Poses of all bodies: world_T_body, as a :class:`Kinematics` with ``body_poses``
     (..., nb, 4, 4), for q of shape (..., nq). ``out``: an array of that shape to
     write the poses into (no allocation; the result's ``body_poses`` is ``out``).
@@ -167,7 +168,8 @@ def forward_kinematics(model: Model, q, out: np.ndarray | None = None) -> Kinema
     return _kin(c, copy_out(T.reshape(*batch, *c.fkshape), out))
 
 
-def frame_pose(model: Model, q, frame: str | int, out: np.ndarray | None = None) -> np.ndarray:
+def frame_pose(model: Model, q: ArrayLike, frame: str | int,
+               out: np.ndarray | None = None) -> FloatArray:
     """world_T_frame (..., 4, 4): [[C_IF, r_IF], [0, 1]] for q of shape (..., nq).
 
     ``frame`` is a frame name (bodies, joints and operational frames all have

@@ -34,6 +34,7 @@ import numpy as np
 
 from robodyn import spatial
 from robodyn._checks import check_base_quaternions
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError
 from robodyn.kinematics._base import (
     _KEY,
@@ -74,8 +75,8 @@ def _spec(c: ModelCache, frame, point):
     return c.spec(frame) if point is None else c.point_spec(frame, point)
 
 
-def frame_jacobian(model: Model, q, frame: str | int, reference: str = "world_aligned",
-                   point=None, out: np.ndarray | None = None) -> np.ndarray:
+def frame_jacobian(model: Model, q: ArrayLike, frame: str | int, reference: str = "world_aligned",
+                   point: ArrayLike | None = None, out: np.ndarray | None = None) -> FloatArray:
     """Geometric Jacobian J = [J_P; J_R] (..., 6, nv) of ``frame`` at q (..., nq).
 
     World-aligned (J_e0): J_P[:, k] = n_k × (r_IE − r_Ik), J_R[:, k] = n_k for a
@@ -131,8 +132,9 @@ def frame_jacobian(model: Model, q, frame: str | int, reference: str = "world_al
     return copy_out(res.reshape(*batch, *c.jshape), out)
 
 
-def frame_jacobian_translational(model: Model, q, frame: str | int,
-                                 reference: str = "world_aligned", point=None) -> np.ndarray:
+def frame_jacobian_translational(model: Model, q: ArrayLike, frame: str | int,
+                                 reference: str = "world_aligned",
+                                 point: ArrayLike | None = None) -> FloatArray:
     """J_P (..., 3, nv): the translational rows of :func:`frame_jacobian`.
 
     >>> import numpy as np
@@ -148,8 +150,8 @@ def frame_jacobian_translational(model: Model, q, frame: str | int,
     return frame_jacobian(model, q, frame, reference, point)[..., :3, :]
 
 
-def frame_jacobian_rotational(model: Model, q, frame: str | int,
-                              reference: str = "world_aligned") -> np.ndarray:
+def frame_jacobian_rotational(model: Model, q: ArrayLike, frame: str | int,
+                              reference: str = "world_aligned") -> FloatArray:
     """J_R (..., 3, nv): the rotational rows of :func:`frame_jacobian` (ω = J_R u).
 
     >>> import numpy as np
@@ -177,8 +179,8 @@ def _chi_rotation(C: np.ndarray, p: str) -> np.ndarray:
     return spatial.rotmat_to_euler(C, p, check=False)
 
 
-def analytic_jacobian(model: Model, q, frame: str | int, parameterization: str = "zyx",
-                      point=None) -> np.ndarray:
+def analytic_jacobian(model: Model, q: ArrayLike, frame: str | int, parameterization: str = "zyx",
+                      point: ArrayLike | None = None) -> FloatArray:
     """Analytic Jacobian J_eA = blockdiag(I, E_R⁻¹(χ_R)) J_e0 (..., 3 + m, nv).
 
     χ̇_e = J_eA u for χ_e = (r_IE, χ_R), with E_R the world-frame angular
@@ -212,8 +214,9 @@ def analytic_jacobian(model: Model, q, frame: str | int, parameterization: str =
 
 
 # -- time derivatives --------------------------------------------------------------------
-def frame_jacobian_dot(model: Model, q, v, frame: str | int, reference: str = "world_aligned",
-                       point=None) -> np.ndarray:
+def frame_jacobian_dot(model: Model, q: ArrayLike, v: ArrayLike, frame: str | int,
+                       reference: str = "world_aligned",
+                       point: ArrayLike | None = None) -> FloatArray:
     """J̇ = dJ/dt (..., 6, nv) along the motion (q, u = v), in the given ``reference``.
 
     World-aligned: J̇_P[:, k] = ṅ_k × (r_IE − r_Ik) + n_k × (v_E − v_k), J̇_R[:, k] = ṅ_k,
@@ -244,8 +247,9 @@ def frame_jacobian_dot(model: Model, q, v, frame: str | int, reference: str = "w
     return out.reshape(*batch, *c.jshape)
 
 
-def frame_acceleration_bias(model: Model, q, v, frame: str | int,
-                            reference: str = "world_aligned", point=None) -> np.ndarray:
+def frame_acceleration_bias(model: Model, q: ArrayLike, v: ArrayLike, frame: str | int,
+                            reference: str = "world_aligned",
+                            point: ArrayLike | None = None) -> FloatArray:
     """J̇ q̇ (..., 6): the frame's acceleration at q̈ = 0, so that ẇ = J q̈ + J̇ q̇.
 
     World-aligned (default): (a, α), the *classical* acceleration of the frame

@@ -19,14 +19,16 @@ from __future__ import annotations
 import numpy as np
 
 from robodyn._checks import as_array
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.kinematics.jacobians import frame_jacobian
 from robodyn.model.model import Model
 
 __all__ = ["joint_torques_from_wrench"]
 
 
-def joint_torques_from_wrench(model: Model, q, frame: str | int, wrench,
-                              reference: str = "world_aligned", point=None) -> np.ndarray:
+def joint_torques_from_wrench(model: Model, q: ArrayLike, frame: str | int, wrench: ArrayLike,
+                              reference: str = "world_aligned",
+                              point: ArrayLike | None = None) -> FloatArray:
     """τ = Jᵀ F (..., nv) for a wrench F = (force, moment) (..., 6) at ``frame``'s origin.
 
     ``reference`` says in which coordinates F is given, matching
