@@ -16,4 +16,10 @@ FloatArray = NDArray[np.float64]
 FrameRefs = str | int | Sequence[str | int]
 """One frame (name or index) or several."""
 
-__all__ = ["ArrayLike", "FloatArray", "FrameRefs", "NDArray"]
+Seed = int | np.random.Generator | None
+"""What ``np.random.default_rng`` takes: a seed, a Generator or None."""
+
+Shape = int | tuple[int, ...]
+"""A batch shape."""
+
+__all__ = ["ArrayLike", "FloatArray", "FrameRefs", "NDArray", "Seed", "Shape"]

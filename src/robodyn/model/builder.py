@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError, ModelError
 from robodyn.model.inertia import Inertia
 from robodyn.model.joint import Joint, JointType
@@ -31,7 +32,8 @@ _AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0),
          "-x": (-1.0, 0.0, 0.0), "-y": (0.0, -1.0, 0.0), "-z": (0.0, 0.0, -1.0)}
 
 
-def make_transform(placement=None, xyz=None, rotation=None) -> np.ndarray:
+def make_transform(placement: ArrayLike | None = None, xyz: ArrayLike | None = None,
+                   rotation: ArrayLike | None = None) -> FloatArray:
     """A 4×4 transform from a full ``placement`` or from ``xyz`` and a 3×3 ``rotation``."""
     if placement is not None:
         if xyz is not None or rotation is not None:
@@ -65,16 +67,20 @@ class _Spec:
 class ModelBuilder:
     """Collects bodies and frames; :meth:`build` checks the tree and returns a :class:`Model`."""
 
-    def __init__(self, name: str = "robot", gravity=(0.0, 0.0, -9.81)):
+    def __init__(self, name: str = "robot", gravity: ArrayLike = (0.0, 0.0, -9.81)) -> None:
         self.name = name
         self.gravity = gravity
         self._bodies: dict[str, _Spec] = {}
         self._frames: list[tuple[str, str | None, np.ndarray]] = []
 
     def add_body(self, name: str, parent: str | None = None, joint: Joint | str = "fixed", *,
-                 joint_name: str | None = None, axis="z", placement=None, xyz=None,
-                 rotation=None, inertia: Inertia | None = None, lower=None, upper=None,
-                 velocity=None, effort=None, armature=None, damping=None) -> None:
+                 joint_name: str | None = None, axis: str | ArrayLike = "z",
+                 placement: ArrayLike | None = None,
+                 xyz: ArrayLike | None = None,
+                 rotation: ArrayLike | None = None, inertia: Inertia | None = None,
+                 lower: ArrayLike | None = None, upper: ArrayLike | None = None,
+                 velocity: ArrayLike | None = None, effort: ArrayLike | None = None,
+                 armature: ArrayLike | None = None, damping: ArrayLike | None = None) -> None:
         """Add body ``name`` hanging from ``parent`` (None: the world).
 
         ``joint`` is a :class:`Joint` or a type name ("revolute", "continuous",
@@ -98,8 +104,9 @@ class ModelBuilder:
                           ax, lower, upper, velocity, effort, armature, damping)
         self._bodies[name] = _Spec(name, parent, joint, inertia or Inertia.zero())
 
-    def add_frame(self, name: str, body: str | None, placement=None, xyz=None,
-                  rotation=None) -> None:
+    def add_frame(self, name: str, body: str | None, placement: ArrayLike | None = None,
+                  xyz: ArrayLike | None = None,
+                  rotation: ArrayLike | None = None) -> None:
         """Add an operational frame on ``body`` (None: the world)."""
         self._frames.append((name, body, make_transform(placement, xyz, rotation)))
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from robodyn import spatial
 from robodyn._checks import as_array
+from robodyn._typing import ArrayLike, FloatArray, Seed, Shape
 from robodyn.errors import InputError, NonFiniteError, ShapeError
 from robodyn.model.joint import JointType
 from robodyn.model.model import Model
@@ -38,7 +39,7 @@ def _scalar_mask(model: Model) -> tuple[np.ndarray, np.ndarray]:
     return np.array(qi, dtype=np.int64), np.array(vi, dtype=np.int64)
 
 
-def neutral(model: Model) -> np.ndarray:
+def neutral(model: Model) -> FloatArray:
     """q with every joint at 0 (clipped into its limits) and identity base orientation."""
     q = np.clip(np.zeros(model.nq), model.lower, model.upper)
     for iq, _ in _free_slices(model):
@@ -46,7 +47,8 @@ def neutral(model: Model) -> np.ndarray:
     return q
 
 
-def random_configuration(model: Model, rng=None, size=None) -> np.ndarray:
+def random_configuration(model: Model, rng: Seed | None = None,
+                         size: Shape | None = None) -> FloatArray:
     """Random q, shape ``(*size, nq)``: uniform within finite limits, [-π, π] for
     unbounded revolute joints, [-1, 1] m for unbounded prismatic ones and base
     positions, and a uniformly random base orientation."""
@@ -83,7 +85,7 @@ def _batch(a: np.ndarray, na: str, b: np.ndarray, nb: str) -> tuple[int, ...]:
                          "broadcast") from None
 
 
-def integrate(model: Model, q, v, dt: float = 1.0) -> np.ndarray:
+def integrate(model: Model, q: ArrayLike, v: ArrayLike, dt: float = 1.0) -> FloatArray:
     """q ⊕ v·dt on the configuration manifold, batched over leading dims."""
     q = as_array(q, "q", (model.nq,))
     v = as_array(v, "v", (model.nv,))
@@ -111,7 +113,7 @@ def integrate(model: Model, q, v, dt: float = 1.0) -> np.ndarray:
     return out
 
 
-def difference(model: Model, q0, q1) -> np.ndarray:
+def difference(model: Model, q0: ArrayLike, q1: ArrayLike) -> FloatArray:
     """v with integrate(q0, v, 1) = q1: joint differences, base Δr and log(ξ0⁻¹ ⊗ ξ1)."""
     q0 = as_array(q0, "q0", (model.nq,))
     q1 = as_array(q1, "q1", (model.nq,))

@@ -25,6 +25,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from robodyn._typing import ArrayLike
 from robodyn.errors import InputError
 from robodyn.model.builder import _AXES, ModelBuilder
 from robodyn.model.inertia import Inertia
@@ -102,9 +103,13 @@ def _transform(T, what: str) -> np.ndarray:
     return T
 
 
-def from_dh(table, convention: str = "standard", joint_types: str | Sequence[str] | None = None,
-            *, base=None, tool=None, inertias: Sequence[Inertia | None] | None = None,
-            lower=None, upper=None, velocity=None, effort=None, damping=None, armature=None,
+def from_dh(table: ArrayLike, convention: str = "standard",
+            joint_types: str | Sequence[str] | None = None,
+            *, base: ArrayLike | None = None, tool: ArrayLike | None = None,
+            inertias: Sequence[Inertia | None] | None = None,
+            lower: ArrayLike | None = None, upper: ArrayLike | None = None,
+            velocity: ArrayLike | None = None, effort: ArrayLike | None = None,
+            damping: ArrayLike | None = None, armature: ArrayLike | None = None,
             name: str = "dh_robot") -> Model:
     """A serial chain from an (n, 4) DH table with columns (θ, d, a, α) [rad, m, m, rad].
 
@@ -156,10 +161,15 @@ def from_dh(table, convention: str = "standard", joint_types: str | Sequence[str
     return b.build()
 
 
-def from_axis_offsets(axes: Sequence, offsets, joint_types: str | Sequence[str] | None = None,
-                      *, base=None, tool=None, inertias: Sequence[Inertia | None] | None = None,
-                      lower=None, upper=None, velocity=None, effort=None, damping=None,
-                      armature=None, name: str = "serial_robot", ee: str = "ee") -> Model:
+def from_axis_offsets(axes: Sequence, offsets: ArrayLike,
+                      joint_types: str | Sequence[str] | None = None,
+                      *, base: ArrayLike | None = None, tool: ArrayLike | None = None,
+                      inertias: Sequence[Inertia | None] | None = None,
+                      lower: ArrayLike | None = None, upper: ArrayLike | None = None,
+                      velocity: ArrayLike | None = None, effort: ArrayLike | None = None,
+                      damping: ArrayLike | None = None,
+                      armature: ArrayLike | None = None, name: str = "serial_robot",
+                      ee: str = "ee") -> Model:
     """The course's description of a serial chain: per joint an axis and an offset.
 
     Step k: translate by r_{k-1,k} (``offsets[k-1]``, in frame k-1), then

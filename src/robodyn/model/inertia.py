@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robodyn._checks import as_array
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError, ModelError
 
 __all__ = ["MAX_VALUE", "Inertia"]
@@ -76,11 +77,12 @@ class Inertia:
         return cls(0.0, np.zeros(3), np.zeros((3, 3)))
 
     @classmethod
-    def from_diag(cls, mass: float, com=(0.0, 0.0, 0.0), diag=(0.0, 0.0, 0.0)) -> Inertia:
+    def from_diag(cls, mass: float, com: ArrayLike = (0.0, 0.0, 0.0),
+                  diag: ArrayLike = (0.0, 0.0, 0.0)) -> Inertia:
         return cls(mass, np.asarray(com, float), np.diag(np.asarray(diag, float)))
 
     @classmethod
-    def cuboid(cls, mass: float, size, com=(0.0, 0.0, 0.0)) -> Inertia:
+    def cuboid(cls, mass: float, size: ArrayLike, com: ArrayLike = (0.0, 0.0, 0.0)) -> Inertia:
         """Solid box of edge lengths ``size`` = (a, b, c): Θ = m/12 diag(b²+c², a²+c², a²+b²)."""
         a, b, c = (float(s) for s in size)
         return cls.from_diag(mass, com, (mass / 12 * (b * b + c * c), mass / 12 * (a * a + c * c),
@@ -88,7 +90,7 @@ class Inertia:
 
     @classmethod
     def cylinder(cls, mass: float, radius: float, length: float, axis: str = "z",
-                 com=(0.0, 0.0, 0.0)) -> Inertia:
+                 com: ArrayLike = (0.0, 0.0, 0.0)) -> Inertia:
         """Solid cylinder: m r²/2 about its axis, m (3r² + l²)/12 across it."""
         if axis not in ("x", "y", "z"):
             raise InputError(f"axis must be one of 'x', 'y', 'z', got {axis!r}")
@@ -97,11 +99,11 @@ class Inertia:
         return cls.from_diag(mass, com, d)
 
     @classmethod
-    def sphere(cls, mass: float, radius: float, com=(0.0, 0.0, 0.0)) -> Inertia:
+    def sphere(cls, mass: float, radius: float, com: ArrayLike = (0.0, 0.0, 0.0)) -> Inertia:
         """Solid sphere: Θ = 2/5 m r² I."""
         return cls.from_diag(mass, com, [0.4 * mass * radius**2] * 3)
 
-    def about_origin(self) -> np.ndarray:
+    def about_origin(self) -> FloatArray:
         """Θ about the body origin (Steiner): Θ_S + m ([r]ₓᵀ [r]ₓ)."""
         r = self.com
         return self.inertia + self.mass * (np.dot(r, r) * np.eye(3) - np.outer(r, r))
@@ -129,7 +131,7 @@ class Inertia:
         tol = max(tol, 1e-9 * float(e[2]))
         return bool(e.min() >= -tol and e[0] + e[1] >= e[2] - tol)
 
-    def principal_moments(self) -> np.ndarray:
+    def principal_moments(self) -> FloatArray:
         """The principal moments of inertia about the CoM, ascending (3,)."""
         return _eigvalsh(self.inertia)
 

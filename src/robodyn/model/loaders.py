@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from robodyn.errors import ModelFileError
 from robodyn.model.model import Model
+
+if TYPE_CHECKING:
+    from robodyn.model.urdf import PackageDirs
 
 __all__ = ["load"]
 
@@ -15,7 +19,7 @@ _MJCF = (".xml", ".mjcf")
 
 
 def load(path: str | os.PathLike, floating_base: bool = False, merge_fixed: bool = True,
-         package_dirs=None, **kw) -> Model:
+         package_dirs: PackageDirs | None = None, **kw: Any) -> Model:
     """Load a model file: ``.urdf`` through :func:`~robodyn.model.urdf.load_urdf`,
     ``.xml`` / ``.mjcf`` through :func:`~robodyn.model.mjcf.load_mjcf` (needs MuJoCo).
 

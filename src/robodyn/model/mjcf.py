@@ -29,6 +29,8 @@ rejected: robodyn's q = 0 is the model's pose.
 from __future__ import annotations
 
 import math
+import os
+from typing import Any
 
 import numpy as np
 
@@ -71,7 +73,8 @@ def _import_mujoco():
     return mujoco
 
 
-def load_mjcf(source, floating_base: bool = False, merge_fixed: bool = True, *,
+def load_mjcf(source: str | bytes | os.PathLike[str], floating_base: bool = False,
+              merge_fixed: bool = True, *,
               name: str | None = None) -> Model:
     """Load an MJCF file (or XML string) through MuJoCo's compiler as a :class:`Model`.
 
@@ -101,7 +104,7 @@ def load_mjcf(source, floating_base: bool = False, merge_fixed: bool = True, *,
                         name=name or root.get("model") or (path.stem if path else "mjcf"))
 
 
-def from_mjmodel(m, floating_base: bool = False, merge_fixed: bool = True, *,
+def from_mjmodel(m: Any, floating_base: bool = False, merge_fixed: bool = True, *,
                  name: str = "mjcf") -> Model:
     """Convert a compiled ``mujoco.MjModel`` into a :class:`Model` (see the module notes)."""
     mujoco = _import_mujoco()

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray, Seed, Shape
 from robodyn.errors import InputError, UnknownNameError
 from robodyn.model.inertia import Inertia
 from robodyn.model.joint import Joint, JointType
@@ -79,7 +82,9 @@ class Model:
     geometry dict) as the URDF loader produces them; -1 is the world.
     """
 
-    def __init__(self, name: str, bodies, frames, gravity=(0.0, 0.0, -9.81), visuals=None):
+    def __init__(self, name: str, bodies: Sequence[Body], frames: Sequence[Frame],
+                 gravity: ArrayLike = (0.0, 0.0, -9.81),
+                 visuals: Sequence[Any] | None = None) -> None:
         self.name = str(name)
         self.visuals: tuple = tuple(visuals or ())
         self.bodies: tuple[Body, ...] = tuple(bodies)
@@ -178,28 +183,28 @@ class Model:
         return out
 
     @cached_property
-    def lower(self) -> np.ndarray:
+    def lower(self) -> FloatArray:
         """Lower position limits (nq,); -inf where unbounded."""
         return self._stack("lower")
 
     @cached_property
-    def upper(self) -> np.ndarray:
+    def upper(self) -> FloatArray:
         return self._stack("upper")
 
     @cached_property
-    def velocity_limit(self) -> np.ndarray:
+    def velocity_limit(self) -> FloatArray:
         return self._stack("velocity")
 
     @cached_property
-    def effort_limit(self) -> np.ndarray:
+    def effort_limit(self) -> FloatArray:
         return self._stack("effort")
 
     @cached_property
-    def armature(self) -> np.ndarray:
+    def armature(self) -> FloatArray:
         return self._stack("armature")
 
     @cached_property
-    def damping(self) -> np.ndarray:
+    def damping(self) -> FloatArray:
         return self._stack("damping")
 
     @cached_property
@@ -207,13 +212,14 @@ class Model:
         return float(sum(b.inertia.mass for b in self.bodies))
 
     # -- configurations ------------------------------------------------------
-    def neutral(self) -> np.ndarray:
+    def neutral(self) -> FloatArray:
         """The zero configuration (identity quaternion for a floating base), clipped to limits."""
         from robodyn.model.configuration import neutral
 
         return neutral(self)
 
-    def random_configuration(self, rng=None, size=None) -> np.ndarray:
+    def random_configuration(self, rng: Seed | None = None,
+                             size: Shape | None = None) -> FloatArray:
         """Uniform within finite limits; [-π, π] for unbounded revolute joints."""
         from robodyn.model.configuration import random_configuration
 

@@ -19,9 +19,11 @@ True
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, Seed
 from robodyn.errors import InputError
 from robodyn.model.inertia import Inertia
 from robodyn.model.model import Model
@@ -47,7 +49,8 @@ def _per_body(value, model: Model, name: str, shape: tuple, default: float) -> n
     return out
 
 
-def perturb_inertias(model: Model, mass_scale=1.0, com_shift=None) -> Model:
+def perturb_inertias(model: Model, mass_scale: ArrayLike | Mapping[str, float] = 1.0,
+                     com_shift: ArrayLike | None = None) -> Model:
     """A copy of ``model`` with m_i → s_i m_i, Θ_i → s_i Θ_i and B_r_BS,i → B_r_BS,i + Δr_i.
 
     ``mass_scale`` s: a scalar, one per body (nb,), or ``{body name: s}`` (others 1);
@@ -79,7 +82,7 @@ def perturb_inertias(model: Model, mass_scale=1.0, com_shift=None) -> Model:
 
 
 def random_inertia_error(model: Model, mass_error: float = 0.2, com_error: float = 0.0,
-                         rng=None) -> Model:
+                         rng: Seed | None = None) -> Model:
     """A randomly perturbed copy: s_i uniform in [1 − ε_m, 1 + ε_m], Δr_i uniform in
     [−ε_r, ε_r]³ [m] (``mass_error`` ε_m < 1, ``com_error`` ε_r ≥ 0; ``rng`` a seed or
     Generator).

@@ -60,7 +60,8 @@ def rpy_to_rotmat(rpy) -> np.ndarray:
 
 # -- safe XML ---------------------------------------------------------------------------------
 
-def read_model_text(source, what: str = "model") -> tuple[bytes, Path | None]:
+def read_model_text(source: str | bytes | os.PathLike[str],
+                    what: str = "model") -> tuple[bytes, Path | None]:
     """Bytes of a model file or string, and its path (None for a string); size-bounded."""
     if isinstance(source, bytes | bytearray):
         data, path = bytes(source), None
@@ -308,8 +309,10 @@ def _visuals(link: Element, where: str, materials: dict, base_dir, package_dirs)
     return out
 
 
-def load_urdf(source, floating_base: bool = False, merge_fixed: bool = True,
-              package_dirs: PackageDirs | None = None, *, base_dir=None,
+def load_urdf(source: str | bytes | os.PathLike[str], floating_base: bool = False,
+              merge_fixed: bool = True,
+              package_dirs: PackageDirs | None = None, *,
+              base_dir: str | os.PathLike[str] | None = None,
               mimic: str = "error", lock_joints: Sequence[str] = (),
               name: str | None = None, strict: bool = False) -> Model:
     """Load a URDF file or XML string as a :class:`Model`.
