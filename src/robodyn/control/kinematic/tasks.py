@@ -19,14 +19,20 @@ cascades of :mod:`robodyn.control.kinematic.priority`, or a QP later) only ever 
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn import spatial
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.errors import InputError, ShapeError
+
+if TYPE_CHECKING:
+    from robodyn.model.model import Model
 
 __all__ = [
     "ComTask",
@@ -83,7 +89,8 @@ class Task:
 
     dim: int = 0
 
-    def __init__(self, *, gain=1.0, kp=100.0, kd=20.0, weight=1.0, name: str | None = None):
+    def __init__(self, *, gain: ArrayLike = 1.0, kp: ArrayLike = 100.0, kd: ArrayLike = 20.0,
+                 weight: ArrayLike = 1.0, name: str | None = None) -> None:
         self.gain = _gain(gain, "gain")
         self.kp = _gain(kp, "kp")
         self.kd = _gain(kd, "kd")
@@ -93,19 +100,20 @@ class Task:
         self.a_ref: np.ndarray | None = None
 
     # -- what a task defines ------------------------------------------------------------
-    def error(self, model, q) -> np.ndarray:
+    def error(self, model: Model, q: ArrayLike) -> FloatArray:
         """e (m,): desired minus current, in the task's coordinates."""
         raise NotImplementedError
 
-    def jacobian(self, model, q) -> np.ndarray:
+    def jacobian(self, model: Model, q: ArrayLike) -> FloatArray:
         """J (m, nv) with ẇ = J q̇ for the task's coordinates."""
         raise NotImplementedError
 
-    def bias(self, model, q, v) -> np.ndarray:
+    def bias(self, model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
         """J̇ q̇ (m,): the task acceleration at q̈ = 0."""
         raise NotImplementedError
 
-    def inequalities(self, model, q, v=None, dt: float | None = None,
+    def inequalities(self, model: Model, q: ArrayLike, v: ArrayLike | None = None,
+                     dt: float | None = None,
                      level: str = "velocity") -> Inequality | None:
         """Inequality rows for limits (None for a plain equality task)."""
         return None
@@ -114,7 +122,7 @@ class Task:
     def _weights(self, m: int) -> np.ndarray:
         return np.broadcast_to(self.weight, (m,)).astype(float)
 
-    def velocity(self, model, q) -> TaskRows:
+    def velocity(self, model: Model, q: ArrayLike) -> TaskRows:
         """Rows of J q̇ = w_ref + K e."""
         J = self.jacobian(model, q)
         b = self.gain * self.error(model, q)
@@ -122,7 +130,7 @@ class Task:
             b = b + self.w_ref
         return TaskRows(J, b, self._weights(J.shape[0]))
 
-    def acceleration(self, model, q, v) -> TaskRows:
+    def acceleration(self, model: Model, q: ArrayLike, v: ArrayLike) -> TaskRows:
         """Rows of J q̈ = ẇ_ref + K_p e + K_d (w_ref − J q̇) − J̇ q̇."""
         J = self.jacobian(model, q)
         v = np.asarray(v, dtype=float)
@@ -162,18 +170,19 @@ class FramePoseTask(Task):
 
     dim = 6
 
-    def __init__(self, frame: str | int, target: ArrayLike | None = None, **kw):
+    def __init__(self, frame: str | int, target: ArrayLike | None = None, **kw: Any) -> None:
         super().__init__(**kw)
         self.frame = frame
         self.target = np.eye(4) if target is None else _pose_arg(target)
 
-    def set_target(self, T, twist=None, acceleration=None) -> None:
+    def set_target(self, T: ArrayLike, twist: ArrayLike | None = None,
+                   acceleration: ArrayLike | None = None) -> None:
         self.target = _pose_arg(T)
         self.w_ref = None if twist is None else as_array(twist, "twist", (6,))
         self.a_ref = None if acceleration is None else as_array(acceleration, "acceleration",
                                                                  (6,))
 
-    def error(self, model, q):
+    def error(self, model: Model, q: ArrayLike) -> FloatArray:
         from robodyn.kinematics import frame_pose
 
         T = frame_pose(model, q, self.frame)
@@ -182,12 +191,12 @@ class FramePoseTask(Task):
         e[3:] = spatial.rotation_error(self.target[:3, :3], T[:3, :3], check=False)
         return e
 
-    def jacobian(self, model, q):
+    def jacobian(self, model: Model, q: ArrayLike) -> FloatArray:
         from robodyn.kinematics import frame_jacobian
 
         return frame_jacobian(model, q, self.frame)
 
-    def bias(self, model, q, v):
+    def bias(self, model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
         from robodyn.kinematics import frame_acceleration_bias
 
         return frame_acceleration_bias(model, q, v, self.frame)
@@ -206,13 +215,15 @@ class PositionTask(Task):
 
     dim = 3
 
-    def __init__(self, frame: str | int, target: ArrayLike | None = None, point=None, **kw):
+    def __init__(self, frame: str | int, target: ArrayLike | None = None,
+                 point: ArrayLike | None = None, **kw: Any) -> None:
         super().__init__(**kw)
         self.frame = frame
         self.point = None if point is None else as_array(point, "point", (3,))
         self.target = np.zeros(3) if target is None else as_array(target, "target", (3,))
 
-    def set_target(self, r, velocity=None, acceleration=None) -> None:
+    def set_target(self, r: ArrayLike, velocity: ArrayLike | None = None,
+                   acceleration: ArrayLike | None = None) -> None:
         self.target = as_array(r, "target", (3,))
         self.w_ref = None if velocity is None else as_array(velocity, "velocity", (3,))
         self.a_ref = None if acceleration is None else as_array(acceleration, "acceleration",
@@ -224,15 +235,15 @@ class PositionTask(Task):
         T = frame_pose(model, q, self.frame)
         return T[:3, 3] if self.point is None else T[:3, 3] + T[:3, :3] @ self.point
 
-    def error(self, model, q):
+    def error(self, model: Model, q: ArrayLike) -> FloatArray:
         return self.target - self._pos(model, q)
 
-    def jacobian(self, model, q):
+    def jacobian(self, model: Model, q: ArrayLike) -> FloatArray:
         from robodyn.kinematics import frame_jacobian
 
         return frame_jacobian(model, q, self.frame, point=self.point)[:3]
 
-    def bias(self, model, q, v):
+    def bias(self, model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
         from robodyn.kinematics import frame_acceleration_bias
 
         return frame_acceleration_bias(model, q, v, self.frame, point=self.point)[:3]
@@ -258,7 +269,7 @@ class OrientationTask(Task):
     dim = 3
 
     def __init__(self, frame: str | int, target: ArrayLike | None = None,
-                 parameterization: str | None = None, **kw):
+                 parameterization: str | None = None, **kw: Any) -> None:
         super().__init__(**kw)
         if parameterization is not None and parameterization not in spatial.EULER_SEQUENCES:
             raise InputError(f"parameterization must be None (geometric) or an Euler sequence "
@@ -274,14 +285,15 @@ class OrientationTask(Task):
             raise InputError("target must be a (3, 3) rotation matrix")
         return C
 
-    def set_target(self, C, angular_velocity=None, angular_acceleration=None) -> None:
+    def set_target(self, C: ArrayLike, angular_velocity: ArrayLike | None = None,
+                   angular_acceleration: ArrayLike | None = None) -> None:
         self.target = self._rot(C)
         self.w_ref = None if angular_velocity is None else as_array(angular_velocity,
                                                                     "angular_velocity", (3,))
         self.a_ref = None if angular_acceleration is None else as_array(
             angular_acceleration, "angular_acceleration", (3,))
 
-    def error(self, model, q):
+    def error(self, model: Model, q: ArrayLike) -> FloatArray:
         from robodyn.kinematics import frame_pose
 
         C = frame_pose(model, q, self.frame)[:3, :3]
@@ -291,14 +303,14 @@ class OrientationTask(Task):
         d = spatial.rotmat_to_euler(self.target, p) - spatial.rotmat_to_euler(C, p)
         return (d + np.pi) % (2 * np.pi) - np.pi
 
-    def jacobian(self, model, q):
+    def jacobian(self, model: Model, q: ArrayLike) -> FloatArray:
         from robodyn.kinematics import analytic_jacobian, frame_jacobian
 
         if self.parameterization is None:
             return frame_jacobian(model, q, self.frame)[3:]
         return analytic_jacobian(model, q, self.frame, self.parameterization)[3:]
 
-    def bias(self, model, q, v):
+    def bias(self, model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
         from robodyn.kinematics import frame_acceleration_bias
 
         if self.parameterization is not None:
@@ -319,27 +331,28 @@ class ComTask(Task):
 
     dim = 3
 
-    def __init__(self, target: ArrayLike | None = None, **kw):
+    def __init__(self, target: ArrayLike | None = None, **kw: Any) -> None:
         super().__init__(**kw)
         self.target = np.zeros(3) if target is None else as_array(target, "target", (3,))
 
-    def set_target(self, r, velocity=None, acceleration=None) -> None:
+    def set_target(self, r: ArrayLike, velocity: ArrayLike | None = None,
+                   acceleration: ArrayLike | None = None) -> None:
         self.target = as_array(r, "target", (3,))
         self.w_ref = None if velocity is None else as_array(velocity, "velocity", (3,))
         self.a_ref = None if acceleration is None else as_array(acceleration, "acceleration",
                                                                  (3,))
 
-    def error(self, model, q):
+    def error(self, model: Model, q: ArrayLike) -> FloatArray:
         from robodyn.kinematics import center_of_mass
 
         return self.target - center_of_mass(model, q)
 
-    def jacobian(self, model, q):
+    def jacobian(self, model: Model, q: ArrayLike) -> FloatArray:
         from robodyn.kinematics import com_jacobian
 
         return com_jacobian(model, q)
 
-    def bias(self, model, q, v):
+    def bias(self, model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
         from robodyn.kinematics import frame_acceleration_bias
 
         out = np.zeros(3)
@@ -363,12 +376,14 @@ class PostureTask(Task):
     (array([0.1]), array([[0., 1., 0., 0., 0., 0.]]))
     """
 
-    def __init__(self, target: ArrayLike | None = None, joints=None, **kw):
+    def __init__(self, target: ArrayLike | None = None, joints: Sequence[str | int] | None = None,
+                 **kw: Any) -> None:
         super().__init__(**kw)
         self.target = None if target is None else as_array(target, "target", (None,))
         self.joints = None if joints is None else tuple(joints)
 
-    def set_target(self, q, velocity=None, acceleration=None) -> None:
+    def set_target(self, q: ArrayLike, velocity: ArrayLike | None = None,
+                   acceleration: ArrayLike | None = None) -> None:
         self.target = as_array(q, "target", (None,))
         self.w_ref = None if velocity is None else as_array(velocity, "velocity", (None,))
         self.a_ref = None if acceleration is None else as_array(acceleration, "acceleration",
@@ -396,7 +411,7 @@ class PostureTask(Task):
     def _rows(self, model) -> np.ndarray:
         return self._prep(model)[0]
 
-    def error(self, model, q):
+    def error(self, model: Model, q: ArrayLike) -> FloatArray:
         from robodyn.model import difference
 
         target = model.neutral() if self.target is None else self.target
@@ -405,10 +420,10 @@ class PostureTask(Task):
             return target[qidx] - np.asarray(q, dtype=float)[qidx]
         return difference(model, q, target)[rows]
 
-    def jacobian(self, model, q):
+    def jacobian(self, model: Model, q: ArrayLike) -> FloatArray:
         return self._prep(model)[1].copy()
 
-    def bias(self, model, q, v):
+    def bias(self, model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
         return np.zeros(len(self._prep(model)[0]))
 
 
@@ -431,7 +446,7 @@ class JointLimitTask(Task):
     0
     """
 
-    def __init__(self, margin: float = 0.05, **kw):
+    def __init__(self, margin: float = 0.05, **kw: Any) -> None:
         super().__init__(**kw)
         self.margin = float(margin)
 
@@ -456,16 +471,17 @@ class JointLimitTask(Task):
                 errs.append(hi - d - q[iq])
         return np.array(rows, dtype=np.int64), np.array(errs, dtype=float)
 
-    def error(self, model, q):
+    def error(self, model: Model, q: ArrayLike) -> FloatArray:
         return self._active(model, q)[1]
 
-    def jacobian(self, model, q):
+    def jacobian(self, model: Model, q: ArrayLike) -> FloatArray:
         return np.eye(model.nv)[self._active(model, q)[0]]
 
-    def bias(self, model, q, v):
+    def bias(self, model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
         return np.zeros(len(self._active(model, q)[0]))
 
-    def inequalities(self, model, q, v=None, dt=None, level="velocity") -> Inequality:
+    def inequalities(self, model: Model, q: ArrayLike, v: ArrayLike | None = None,
+                     dt: float | None = None, level: str = "velocity") -> Inequality:
         q = np.asarray(q, dtype=float)
         lim = self._limited(model)
         iq = np.array([a for a, _ in lim], dtype=np.int64)
@@ -502,17 +518,18 @@ class CustomTask(Task):
     (1, 6)
     """
 
-    def __init__(self, error, jacobian, bias=None, **kw):
+    def __init__(self, error: Callable[..., ArrayLike], jacobian: Callable[..., ArrayLike],
+                 bias: Callable[..., ArrayLike] | None = None, **kw: Any) -> None:
         super().__init__(**kw)
         self._error, self._jacobian, self._bias = error, jacobian, bias
 
-    def error(self, model, q):
+    def error(self, model: Model, q: ArrayLike) -> FloatArray:
         return np.atleast_1d(np.asarray(self._error(model, q), dtype=float))
 
-    def jacobian(self, model, q):
+    def jacobian(self, model: Model, q: ArrayLike) -> FloatArray:
         return np.atleast_2d(np.asarray(self._jacobian(model, q), dtype=float))
 
-    def bias(self, model, q, v):
+    def bias(self, model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
         if self._bias is None:
             return np.zeros(self.jacobian(model, q).shape[0])
         return np.atleast_1d(np.asarray(self._bias(model, q, v), dtype=float))
