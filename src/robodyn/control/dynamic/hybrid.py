@@ -35,13 +35,17 @@ True
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.control.dynamic import _kernels as _k
 from robodyn.control.dynamic.impedance import _fixed_base, _gain
 from robodyn.dynamics import mass_matrix, nonlinear_effects
 from robodyn.errors import InputError, SingularityError
 from robodyn.kinematics import frame_acceleration_bias, frame_jacobian, frame_pose
+from robodyn.model.model import Model
 
 __all__ = ["HybridForceMotionControl"]
 
@@ -85,9 +89,12 @@ class HybridForceMotionControl:
     ``force_command`` (world) and ``wdot_des``.
     """
 
-    def __init__(self, model, frame, T_des, F_des, S_M, kp=50.0, kd=14.0, *,
-                 contact_rotation=None, force_gain: float = 0.0, force_sensor=None,
-                 damping: float = 0.0, model_estimate=None, rate: float | None = None):
+    def __init__(self, model: Model, frame: str | int, T_des: ArrayLike, F_des: ArrayLike,
+                 S_M: ArrayLike, kp: ArrayLike = 50.0, kd: ArrayLike = 14.0, *,
+                 contact_rotation: ArrayLike | None = None, force_gain: float = 0.0,
+                 force_sensor: Callable[..., ArrayLike] | None = None,
+                 damping: float = 0.0, model_estimate: Model | None = None,
+                 rate: float | None = None) -> None:
         self.n = _fixed_base(model)
         self.model, self.frame = model, frame
         self.model_hat = model if model_estimate is None else model_estimate
@@ -131,7 +138,8 @@ class HybridForceMotionControl:
             T, w, a = np.asarray(r, dtype=float), np.zeros(6), np.zeros(6)
         return T, w, a
 
-    def torque(self, q, v, F_measured=None, *, t: float | None = None) -> np.ndarray:
+    def torque(self, q: ArrayLike, v: ArrayLike, F_measured: ArrayLike | None = None, *,
+               t: float | None = None) -> FloatArray:
         """The joint torques at (q, v); ``F_measured`` (6,) world wrench on the environment."""
         q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
         t = self._t if t is None else float(t)

@@ -25,9 +25,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.control.dynamic import _kernels as _k
 from robodyn.dynamics import gravity_forces
 from robodyn.errors import InputError
+from robodyn.model.model import Model
 
 __all__ = ["JointImpedance"]
 
@@ -61,8 +63,9 @@ class JointImpedance:
     x = (q, v). Publishes ``signals["q_error"]``.
     """
 
-    def __init__(self, model, kp, kd, q_des, v_des=None, *, gravity_compensation: bool = True,
-                 model_estimate=None, rate: float | None = None):
+    def __init__(self, model: Model, kp: ArrayLike, kd: ArrayLike, q_des: ArrayLike,
+                 v_des: ArrayLike | None = None, *, gravity_compensation: bool = True,
+                 model_estimate: Model | None = None, rate: float | None = None) -> None:
         n = _fixed_base(model)
         self.model, self.n = model, n
         self.model_hat = model if model_estimate is None else model_estimate
@@ -78,7 +81,7 @@ class JointImpedance:
     def reset(self) -> None:
         self.signals: dict = {}
 
-    def torque(self, q, v) -> np.ndarray:
+    def torque(self, q: ArrayLike, v: ArrayLike) -> FloatArray:
         """The joint torques at (q, v)."""
         return self(0.0, np.concatenate([np.asarray(q, dtype=float).reshape(self.n),
                                          np.asarray(v, dtype=float).reshape(self.n)]))

@@ -26,11 +26,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.control.dynamic import _kernels as _k
 from robodyn.control.dynamic.impedance import _fixed_base, _gain
 from robodyn.dynamics import mass_matrix, nonlinear_effects
 from robodyn.errors import InputError, SingularityError
 from robodyn.kinematics import frame_acceleration_bias, frame_jacobian, frame_pose
+from robodyn.model.model import Model
 from robodyn.spatial import rotation_error
 
 __all__ = ["JointInverseDynamics", "TaskSpaceInverseDynamics", "pose_error"]
@@ -44,7 +46,7 @@ def _pose(T, name: str = "T_des") -> np.ndarray:
     return T
 
 
-def pose_error(T_des, T) -> np.ndarray:
+def pose_error(T_des: ArrayLike, T: ArrayLike) -> FloatArray:
     """[r* − r; Δφ] (6,) with Δφ = rotation_error(C*, C), world frame."""
     T_des, T = np.asarray(T_des, dtype=float), np.asarray(T, dtype=float)
     return np.r_[T_des[:3, 3] - T[:3, 3], rotation_error(T_des[:3, :3], T[:3, :3])]
@@ -59,8 +61,10 @@ class JointInverseDynamics:
     studies). Publishes ``signals["q_error"]``.
     """
 
-    def __init__(self, model, kp, kd, q_des, v_des=None, a_des=None, *, model_estimate=None,
-                 rate: float | None = None):
+    def __init__(self, model: Model, kp: ArrayLike, kd: ArrayLike, q_des: ArrayLike,
+                 v_des: ArrayLike | None = None, a_des: ArrayLike | None = None, *,
+                 model_estimate: Model | None = None,
+                 rate: float | None = None) -> None:
         n = _fixed_base(model)
         self.model, self.n = model, n
         self.model_hat = model if model_estimate is None else model_estimate
@@ -80,7 +84,7 @@ class JointInverseDynamics:
     def reset(self) -> None:
         self.signals: dict = {}
 
-    def torque(self, t: float, q, v) -> np.ndarray:
+    def torque(self, t: float, q: ArrayLike, v: ArrayLike) -> FloatArray:
         q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
         qs, vs, as_ = (np.asarray(a, dtype=float) for a in self.reference(t))
         e = qs - q
@@ -102,8 +106,10 @@ class TaskSpaceInverseDynamics:
     Publishes ``signals["pose_error"]`` ([Δr; Δφ]).
     """
 
-    def __init__(self, model, frame, T_des, kp=10.0, kd=6.0, *, damping: float = 1e-3,
-                 posture_kd: float = 0.0, model_estimate=None, rate: float | None = None):
+    def __init__(self, model: Model, frame: str | int, T_des: ArrayLike, kp: ArrayLike = 10.0,
+                 kd: ArrayLike = 6.0, *, damping: float = 1e-3,
+                 posture_kd: float = 0.0, model_estimate: Model | None = None,
+                 rate: float | None = None) -> None:
         self.n = _fixed_base(model)
         self.model, self.frame = model, frame
         self.model_hat = model if model_estimate is None else model_estimate
@@ -116,7 +122,7 @@ class TaskSpaceInverseDynamics:
     def reset(self) -> None:
         self.signals: dict = {}
 
-    def torque(self, q, v) -> np.ndarray:
+    def torque(self, q: ArrayLike, v: ArrayLike) -> FloatArray:
         q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
         m, mh = self.model, self.model_hat
         J = frame_jacobian(m, q, self.frame)

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.control.dynamic import _kernels as _k
 from robodyn.control.dynamic.impedance import _fixed_base, _gain
 from robodyn.control.dynamic.inverse_dynamics import _pose
@@ -34,13 +35,14 @@ from robodyn.dynamics import mass_matrix, nonlinear_effects
 from robodyn.dynamics.operational_space import dynamically_consistent_inverse
 from robodyn.errors import InputError, SingularityError
 from robodyn.kinematics import frame_acceleration_bias, frame_jacobian, frame_pose
+from robodyn.model.model import Model
 
 __all__ = ["OperationalSpaceControl", "dynamic_nullspace"]
 
 _ROWS = {"pose": slice(0, 6), "position": slice(0, 3), "rotation": slice(3, 6)}
 
 
-def dynamic_nullspace(M, J, damping: float = 0.0) -> np.ndarray:
+def dynamic_nullspace(M: ArrayLike, J: ArrayLike, damping: float = 0.0) -> FloatArray:
     """N = I − J̄ J (nv, nv), J̄ = M⁻¹ Jᵀ Λ: Nᵀ τ0 leaves the task acceleration unchanged.
 
     Uses :func:`robodyn.dynamics.operational_space.dynamically_consistent_inverse`.
@@ -66,9 +68,11 @@ class OperationalSpaceControl:
     ``signals["task_error"]`` and ``signals["wdot_des"]``.
     """
 
-    def __init__(self, model, frame, T_des, kp=10.0, kd=6.0, *, rows: str = "pose",
-                 q_posture=None, kp_posture=1.0, kd_posture=1.0, damping: float = 0.0,
-                 model_estimate=None, rate: float | None = None):
+    def __init__(self, model: Model, frame: str | int, T_des: ArrayLike, kp: ArrayLike = 10.0,
+                 kd: ArrayLike = 6.0, *, rows: str = "pose",
+                 q_posture: ArrayLike | None = None, kp_posture: ArrayLike = 1.0,
+                 kd_posture: ArrayLike = 1.0, damping: float = 0.0,
+                 model_estimate: Model | None = None, rate: float | None = None) -> None:
         self.n = n = _fixed_base(model)
         if rows not in _ROWS:
             raise InputError(f"rows must be one of {', '.join(_ROWS)}, got {rows!r}")
@@ -88,7 +92,7 @@ class OperationalSpaceControl:
     def reset(self) -> None:
         self.signals: dict = {}
 
-    def torque(self, q, v) -> np.ndarray:
+    def torque(self, q: ArrayLike, v: ArrayLike) -> FloatArray:
         q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
         m, sl = self.model_hat, _ROWS[self.rows]
         J = np.ascontiguousarray(frame_jacobian(m, q, self.frame)[sl])
