@@ -116,7 +116,7 @@ class TimeScaling:
     [0.5, 0.75, 0.0]
     """
 
-    def __init__(self, kind: str, duration: float, blend: float = 0.25):
+    def __init__(self, kind: str, duration: float, blend: float = 0.25) -> None:
         if kind not in _KINDS:
             raise InputError(f"kind must be one of {', '.join(_KINDS)}; got {kind!r}")
         self.kind = kind
@@ -211,7 +211,7 @@ class PolynomialTrajectory:
     ([2.0], [2.0])
     """
 
-    def __init__(self, coefficients: ArrayLike, duration: float):
+    def __init__(self, coefficients: ArrayLike, duration: float) -> None:
         c = as_array(coefficients, "coefficients", (None, None))
         if c.ndim != 2:
             raise InputError(f"coefficients must have shape (degree + 1, n), got {c.shape}")
@@ -275,7 +275,7 @@ class JointLineTrajectory:
     [0.5, 0.5]
     """
 
-    def __init__(self, q0: ArrayLike, q1: ArrayLike, scaling: TimeScaling):
+    def __init__(self, q0: ArrayLike, q1: ArrayLike, scaling: TimeScaling) -> None:
         self.q0 = np.atleast_1d(as_array(q0, "q0"))
         self.q1 = np.atleast_1d(as_array(q1, "q1"))
         if self.q0.shape != self.q1.shape or self.q0.ndim != 1:
@@ -334,7 +334,7 @@ class SplineTrajectory:
     ([1.0], [0.0])
     """
 
-    def __init__(self, times: ArrayLike, points: ArrayLike, bc: str = "clamped"):
+    def __init__(self, times: ArrayLike, points: ArrayLike, bc: str = "clamped") -> None:
         from scipy.interpolate import CubicSpline
 
         t = as_array(times, "times", (None,))
@@ -390,7 +390,7 @@ class LineTrajectory:
     def __init__(self, start: ArrayLike, end: ArrayLike, *, duration: float | None = None,
                  speed: float | None = None, kind: str = "quintic", v_max: float | None = None,
                  a_max: float | None = None, omega_max: float | None = None,
-                 alpha_max: float | None = None):
+                 alpha_max: float | None = None) -> None:
         self.start = _pose(start, "start")
         self.end = _pose(end, "end")
         self.delta_r = self.end[:3, 3] - self.start[:3, 3]
@@ -440,7 +440,7 @@ class CircleTrajectory:
 
     def __init__(self, center: ArrayLike, radius: float, normal: ArrayLike = (0.0, 0.0, 1.0),
                  frequency: float = 1.0, start_direction: ArrayLike | None = None,
-                 orientation: ArrayLike | None = None, phase: float = 0.0):
+                 orientation: ArrayLike | None = None, phase: float = 0.0) -> None:
         self.center = as_array(center, "center", (3,))
         self.radius = _duration(radius, "radius")
         n = as_array(normal, "normal", (3,))
@@ -492,7 +492,7 @@ class WaypointTrajectory:
     (True, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     """
 
-    def __init__(self, times: ArrayLike, waypoints: ArrayLike):
+    def __init__(self, times: ArrayLike, waypoints: ArrayLike) -> None:
         W = as_array(waypoints, "waypoints")
         if W.ndim == 2 and W.shape[1] == 3:
             W = np.stack([spatial.homogeneous(np.eye(3), p) for p in W])

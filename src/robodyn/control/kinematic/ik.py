@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn._typing import Seed
 from robodyn.errors import (
     ConvergenceError,
     InputError,
@@ -217,10 +218,11 @@ def _raise(st: int):
     raise cls(msg)
 
 
-def inverse_kinematics(model, frame: str | int, target: ArrayLike, q0: ArrayLike | None = None,
+def inverse_kinematics(model: Model, frame: str | int, target: ArrayLike,
+                       q0: ArrayLike | None = None,
                        *, mode: str = "pose", tol_pos: float = 1e-6, tol_rot: float = 1e-6,
                        max_iterations: int | None = None, restarts: int | None = None,
-                       rng=None, method: str = "lm", damping: float | None = None,
+                       rng: Seed | None = None, method: str = "lm", damping: float | None = None,
                        step: float = 0.5, weights: ArrayLike | None = None,
                        raise_on_failure: bool = False) -> IKResult:
     """q with frame pose ≈ ``target`` (world_T_frame*), within the joint limits.

@@ -22,9 +22,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.control.kinematic.pseudoinverse import damped_pinv, pinv
 from robodyn.control.kinematic.tasks import Task, TaskRows
 from robodyn.errors import InputError, ShapeError
+from robodyn.model.model import Model
 
 __all__ = ["equal_priority", "solve_acceleration", "solve_velocity", "strict_priority"]
 
@@ -65,7 +67,7 @@ def _inv(A: np.ndarray, damping: float) -> np.ndarray:
     return pinv(A) if damping == 0 else damped_pinv(A, damping)
 
 
-def equal_priority(rows: Sequence, damping: float = 0.0) -> np.ndarray:
+def equal_priority(rows: Sequence, damping: float = 0.0) -> FloatArray:
     """x = J̄⁺ w̄: the weighted least-squares solution of all tasks' rows at once.
 
     ``rows``: :class:`TaskRows` or (A, b[, weight]) tuples; row i is scaled by √weight_i,
@@ -80,7 +82,7 @@ def equal_priority(rows: Sequence, damping: float = 0.0) -> np.ndarray:
     return _inv(A, damping) @ b
 
 
-def strict_priority(levels: Sequence, damping: float = 0.0, rcond: float = 1e-10) -> np.ndarray:
+def strict_priority(levels: Sequence, damping: float = 0.0, rcond: float = 1e-10) -> FloatArray:
     """x = Σ N_i x_i with x_i = (J_i N_i)⁺ (w_i* − J_i x_{<i}) (the summary's recursion).
 
     ``levels``: highest priority first; each level is :class:`TaskRows`, an
@@ -142,7 +144,8 @@ def _levels(tasks, priority: str):
     return [list(t) if isinstance(t, list | tuple) else [t] for t in tasks]
 
 
-def solve_velocity(model, q, tasks, *, priority: str = "equal", damping: float = 0.0) -> np.ndarray:
+def solve_velocity(model: Model, q: ArrayLike, tasks: Sequence[Task | Sequence[Task]], *,
+                   priority: str = "equal", damping: float = 0.0) -> FloatArray:
     """q̇ (nv,) for a list of :class:`Task` objects at velocity level (J q̇ = w_ref + K e).
 
     ``priority="equal"``: one weighted stack; ``"strict"``: the list is in priority order,
@@ -164,8 +167,9 @@ def solve_velocity(model, q, tasks, *, priority: str = "equal", damping: float =
     return strict_priority(rows, damping)
 
 
-def solve_acceleration(model, q, v, tasks, *, priority: str = "equal",
-                       damping: float = 0.0) -> np.ndarray:
+def solve_acceleration(model: Model, q: ArrayLike, v: ArrayLike,
+                       tasks: Sequence[Task | Sequence[Task]], *, priority: str = "equal",
+                       damping: float = 0.0) -> FloatArray:
     """q̈ (nv,) for tasks at acceleration level (J q̈ = ẇ* − J̇ q̇, ẇ* = ẇ_ref + K_p e +
     K_d (w_ref − J q̇)), with equal or strict priority as in :func:`solve_velocity`.
 

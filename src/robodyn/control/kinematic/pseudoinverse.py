@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
 from robodyn.errors import InputError, ShapeError
+from robodyn.model.model import Model
 
 __all__ = [
     "adaptive_damped_pinv",
@@ -183,7 +184,7 @@ def redundancy_resolution(J: ArrayLike, w: ArrayLike, dq0: ArrayLike,
     return (Jd @ w[..., None])[..., 0] + (N @ dq0[..., None])[..., 0]
 
 
-def joint_limit_gradient(model, q: ArrayLike, gain: float = 1.0) -> np.ndarray:
+def joint_limit_gradient(model: Model, q: ArrayLike, gain: float = 1.0) -> np.ndarray:
     """q̇₀ = −k ∂H/∂q for H(q) = 1/(2n) Σ_i ((q_i − q̄_i) / (q_max,i − q_min,i))², the
     distance from the middle of the joint ranges (Liégeois). Joints without finite limits
     get 0. Shape (..., nv) for q (..., nq) (one-coordinate joints; floating bases give 0).
@@ -222,7 +223,7 @@ def manipulability(J: ArrayLike) -> np.ndarray:
     return np.sqrt(np.maximum(d, 0.0))
 
 
-def manipulability_gradient(model, q: ArrayLike, frame: str | int, rows: str = "pose",
+def manipulability_gradient(model: Model, q: ArrayLike, frame: str | int, rows: str = "pose",
                             gain: float = 1.0) -> np.ndarray:
     """q̇₀ = k ∂w/∂q (nv,) for the manipulability w(q) = √det(J Jᵀ) of ``frame``.
 

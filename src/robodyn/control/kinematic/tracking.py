@@ -19,15 +19,19 @@ True
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn import spatial
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.control.kinematic.pseudoinverse import damped_pinv
 from robodyn.errors import InputError
+from robodyn.model.model import Model
 
 __all__ = ["KinematicController", "TrackingResult", "track_trajectory"]
 
@@ -89,9 +93,10 @@ class KinematicController:
     (6,)
     """
 
-    def __init__(self, model, frame: str | int, target, *, mode: str = "position",
+    def __init__(self, model: Model, frame: str | int, target: ArrayLike | Callable[[float], Any],
+                 *, mode: str = "position",
                  gain_position: float = 5.0, gain_rotation: float = 5.0, damping: float = 0.1,
-                 jacobian: str = "geometric", parameterization: str = "zyx"):
+                 jacobian: str = "geometric", parameterization: str = "zyx") -> None:
         if mode not in ("position", "pose"):
             raise InputError(f"mode must be 'position' or 'pose', got {mode!r}")
         if jacobian not in ("geometric", "analytic"):
@@ -108,7 +113,7 @@ class KinematicController:
         self.damping = float(damping)
         self.jacobian, self.parameterization = jacobian, parameterization
 
-    def reference(self, t: float):
+    def reference(self, t: float) -> tuple[FloatArray, FloatArray]:
         """(T* (4, 4), twist* (6,)) of the target at time t."""
         s = self.trajectory(t)
         if hasattr(s, "pose"):
@@ -116,7 +121,7 @@ class KinematicController:
         T = spatial.homogeneous(np.eye(3), s.position)
         return T, np.concatenate([s.velocity, np.zeros(3)])
 
-    def velocity(self, q, t: float) -> np.ndarray:
+    def velocity(self, q: ArrayLike, t: float) -> np.ndarray:
         """q̇ (nv,) at configuration q and time t."""
         from robodyn.kinematics import analytic_jacobian, frame_jacobian, frame_pose
 
@@ -141,7 +146,8 @@ class KinematicController:
         return damped_pinv(J, self.damping) @ w
 
 
-def track_trajectory(model, frame: str | int, target, q0: ArrayLike, *, dt: float = 0.05,
+def track_trajectory(model: Model, frame: str | int, target: ArrayLike | Callable[[float], Any],
+                     q0: ArrayLike, *, dt: float = 0.05,
                      duration: float | None = None, mode: str = "position",
                      gain_position: float = 5.0, gain_rotation: float = 5.0,
                      damping: float = 0.1, jacobian: str = "geometric",
