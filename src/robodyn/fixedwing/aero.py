@@ -29,10 +29,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError
 
 __all__ = [
@@ -128,7 +129,7 @@ class CoefficientModel:
             object.__setattr__(self, "alpha_table", (grid, vals))
 
     @classmethod
-    def from_dict(cls, data: Mapping, **options) -> CoefficientModel:
+    def from_dict(cls, data: Mapping, **options: Any) -> CoefficientModel:
         """Build from ``{"CL": {"alpha": [c0, c1, ...], "q_hat": ..., ...}, ...}``.
 
         Keys are the names in ``COEFFICIENTS``; inside, ``alpha`` gives the
@@ -180,7 +181,7 @@ class CoefficientModel:
             acc = acc * alpha + c[k]
         return acc
 
-    def alpha_part(self, alpha):
+    def alpha_part(self, alpha: ArrayLike) -> FloatArray:
         """The six α-only parts P_i(α) (stall blend, drag polar and tables applied).
 
         >>> m = CoefficientModel.from_dict({"CL": {"alpha": [0.0, 2.0]}})
@@ -328,7 +329,7 @@ class BeardMcLainAero:
         return self.as_coefficient_model().kernel_params()
 
 
-def stall_angle(model, alpha_max: float = np.radians(45.0), n: int = 4001) -> float:
+def stall_angle(model: AeroModel, alpha_max: float = np.radians(45.0), n: int = 4001) -> float:
     """First local maximum of C_L(α) for α in (0, alpha_max] [rad] (controls and rates zero).
 
     Returns ``alpha_max`` when C_L keeps rising (no stall within the range).

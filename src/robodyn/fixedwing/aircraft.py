@@ -21,9 +21,11 @@ import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from robodyn._typing import ArrayLike
 from robodyn.errors import InputError, ModelFileError
 from robodyn.fixedwing.aero import BeardMcLainAero, CoefficientModel, DragPolar, StallBlend
 from robodyn.fixedwing.propulsion import QuadraticThrust
@@ -117,7 +119,7 @@ class Aircraft:
     def state_names(self) -> tuple[str, ...]:
         return STATE_NAMES
 
-    def deflections(self, u) -> np.ndarray:
+    def deflections(self, u: ArrayLike) -> np.ndarray:
         """Surface deflections (δa, δe, δr) [rad] of normalized inputs u = (δt, a, e, r).
 
         >>> np.degrees(techpod().deflections([0.5, 1.0, -0.5, 0.0])).round(6)
@@ -138,7 +140,7 @@ class Aircraft:
 
         return dynamics(self, x, u)
 
-    def replace(self, **changes) -> Aircraft:
+    def replace(self, **changes: Any) -> Aircraft:
         """A copy with some parameters changed.
 
         >>> techpod().replace(mass=3.0).mass

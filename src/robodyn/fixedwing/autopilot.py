@@ -35,10 +35,17 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from robodyn._typing import ArrayLike
 from robodyn.errors import InputError
+
+if TYPE_CHECKING:
+    from robodyn.fixedwing.aircraft import Aircraft
+    from robodyn.fixedwing.eom import Wind
+    from robodyn.fixedwing.trim import TrimResult
 
 __all__ = ["Autopilot", "AutopilotGains", "design_gains"]
 
@@ -79,9 +86,9 @@ class AutopilotGains:
     integrator_limit: float = 0.3
 
 
-def design_gains(aircraft, trim_result, *, roll_bandwidth: float = 5.0,
+def design_gains(aircraft: Aircraft, trim_result: TrimResult, *, roll_bandwidth: float = 5.0,
                  pitch_bandwidth: float = 5.0, damping: float = 0.8,
-                 yaw_time_constant: float = 0.3, **tecs) -> AutopilotGains:
+                 yaw_time_constant: float = 0.3, **tecs: float) -> AutopilotGains:
     """Attitude gains by pole placement on φ̈ = L_p φ̇ + L_δa δa and θ̈ = M_q θ̇ + M_δe δe:
 
     k_φ = ω²/L_δa, k_p = (2ζω + L_p)/L_δa (held ≥ 0 in the control's sign), and
@@ -138,8 +145,9 @@ class Autopilot:
     airspeed from the state (the "airspeed sensor").
     """
 
-    def __init__(self, aircraft, trim_result, gains: AutopilotGains | None = None,
-                 rate: float = 100.0, wind=None):
+    def __init__(self, aircraft: Aircraft, trim_result: TrimResult,
+                 gains: AutopilotGains | None = None,
+                 rate: float = 100.0, wind: Wind | ArrayLike | None = None) -> None:
         self.aircraft = aircraft
         self.trim = trim_result
         self.gains = gains or design_gains(aircraft, trim_result)
@@ -188,7 +196,7 @@ class Autopilot:
         G[2], G[5], G[6] = roll, altitude, airspeed
         return self
 
-    def follow_line(self, start, end, altitude: float | None = None,
+    def follow_line(self, start: ArrayLike, end: ArrayLike, altitude: float | None = None,
                     airspeed: float | None = None) -> Autopilot:
         """L1 guidance along the line start → end ((north, east) [m]) with TECS."""
         a, b = np.asarray(start, float), np.asarray(end, float)
@@ -200,7 +208,7 @@ class Autopilot:
         self._tecs_defaults(altitude, airspeed)
         return self
 
-    def loiter(self, center, radius: float, clockwise: bool = True,
+    def loiter(self, center: ArrayLike, radius: float, clockwise: bool = True,
                altitude: float | None = None, airspeed: float | None = None) -> Autopilot:
         """L1 guidance on a circle (center (north, east) [m], radius [m]) with TECS."""
         if not radius > 0:

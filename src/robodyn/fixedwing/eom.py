@@ -25,12 +25,17 @@ array([13.,  0.,  0.])
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError
 from robodyn.fixedwing.atmosphere import isa
+
+if TYPE_CHECKING:
+    from robodyn.fixedwing.aircraft import Aircraft
 
 __all__ = [
     "ConstantWind",
@@ -236,7 +241,8 @@ def _density(ac, down) -> float:
     return float(isa(-float(np.real(down))).density)
 
 
-def aero_forces(ac, v_air, omega, u, rho):
+def aero_forces(ac: Aircraft, v_air: ArrayLike, omega: ArrayLike, u: ArrayLike,
+                rho: float) -> FloatArray:
     """Aerodynamic + thrust force F_B [N] and moment M_B [N m] in body axes.
 
     ``v_air`` (3,) air-relative velocity in body axes [m/s], ``omega`` (3,) body
@@ -306,7 +312,8 @@ def _wind_terms(wind, t, pos):
     return np.asarray(wind, dtype=float).reshape(3), np.zeros(3)
 
 
-def dynamics(ac, x, u, wind=None, t: float = 0.0) -> np.ndarray:
+def dynamics(ac: Aircraft, x: ArrayLike, u: ArrayLike, wind: Wind | ArrayLike | None = None,
+             t: float = 0.0) -> np.ndarray:
     """ẋ (12,) of the Euler-angle model; ``wind`` None, a NED vector or a :class:`Wind`.
 
     Pure function of (aircraft, x, u); accepts complex x for complex-step derivatives.
@@ -337,7 +344,8 @@ def _quat_rotmat(xi):
     ])
 
 
-def dynamics_quat(ac, x, u, wind=None, t: float = 0.0) -> np.ndarray:
+def dynamics_quat(ac: Aircraft, x: ArrayLike, u: ArrayLike, wind: Wind | ArrayLike | None = None,
+                  t: float = 0.0) -> np.ndarray:
     """Tangent (12,) = (v̇, ω̇, ω, ṙ_I) of the quaternion state (v, ω, ξ_IB, r_I) (13,).
 
     >>> from robodyn.fixedwing import techpod
@@ -356,7 +364,7 @@ def dynamics_quat(ac, x, u, wind=None, t: float = 0.0) -> np.ndarray:
     return np.concatenate([vdot, wdot, omega, C @ v])
 
 
-def euler_to_quat_state(x) -> np.ndarray:
+def euler_to_quat_state(x: ArrayLike) -> np.ndarray:
     """The 13-entry quaternion state of a 12-entry Euler state.
 
     >>> euler_to_quat_state(np.zeros(12))[6:10]
@@ -414,7 +422,7 @@ class FixedWing:
     nu = 4
     ndx = 12
 
-    def f(self, t, x, u):
+    def f(self, t: float, x: ArrayLike, u: ArrayLike) -> FloatArray:
         if self.attitude == "euler":
             if self.wind is None or not callable(self.wind):
                 from robodyn.fixedwing.aircraft import compiled_f
@@ -425,7 +433,7 @@ class FixedWing:
             return dynamics(self.aircraft, x, u, self.wind, t)
         return dynamics_quat(self.aircraft, x, u, self.wind, t)
 
-    def integrate(self, x, dx):
+    def integrate(self, x: ArrayLike, dx: ArrayLike) -> FloatArray:
         """x ⊕ dx (vector addition; ξ ⊗ exp(δφ) for the quaternion)."""
         x = np.asarray(x, dtype=float)
         if self.attitude == "euler":
@@ -436,7 +444,7 @@ class FixedWing:
         xi = xi / np.linalg.norm(xi)
         return np.concatenate([x[:6] + dx[:6], xi, x[10:13] + dx[9:12]])
 
-    def difference(self, x0, x1):
+    def difference(self, x0: ArrayLike, x1: ArrayLike) -> FloatArray:
         """x1 ⊖ x0 (the tangent dx with x0 ⊕ dx = x1)."""
         x0 = np.asarray(x0, dtype=float)
         x1 = np.asarray(x1, dtype=float)

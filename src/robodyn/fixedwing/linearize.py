@@ -16,11 +16,18 @@ drops the coupling terms, which vanish for straight, wings-level trims.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError
 from robodyn.fixedwing.aircraft import INPUT_NAMES, STATE_NAMES
+
+if TYPE_CHECKING:
+    from robodyn.fixedwing.aircraft import Aircraft
+    from robodyn.fixedwing.eom import Wind
+    from robodyn.fixedwing.trim import TrimResult
 
 __all__ = [
     "LinearModel",
@@ -74,7 +81,9 @@ def _f_of(ac, wind):
     return lambda x, u: dynamics(ac, x, u, wind)
 
 
-def jacobians(ac, x0, u0, *, method: str = "central", step: float | None = None, wind=None):
+def jacobians(ac: Aircraft, x0: ArrayLike, u0: ArrayLike, *, method: str = "central",
+              step: float | None = None,
+              wind: Wind | ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
     """(A (12, 12), B (12, 4)) of the Euler-angle dynamics at (x0, u0).
 
     >>> from robodyn.fixedwing import techpod, trim
@@ -114,8 +123,9 @@ def _sub(A, B, xs, us, names_x=None):
                        tuple(INPUT_NAMES[i] for i in us))
 
 
-def linearize(aircraft, trim_result, *, method: str = "central", step: float | None = None,
-              wind=None) -> Linearization:
+def linearize(aircraft: Aircraft, trim_result: TrimResult, *, method: str = "central",
+              step: float | None = None,
+              wind: Wind | ArrayLike | None = None) -> Linearization:
     """Linear models of ``aircraft`` about ``trim_result`` (see the module docstring).
 
     >>> from robodyn.fixedwing import techpod, trim
@@ -144,7 +154,8 @@ def linearize(aircraft, trim_result, *, method: str = "central", step: float | N
                          method, (1e-30 if method == "complex" else 1e-6) if step is None else step)
 
 
-def dimensional_derivatives(aircraft, trim_result, *, step: float = 1e-6) -> dict[str, float]:
+def dimensional_derivatives(aircraft: Aircraft, trim_result: TrimResult, *,
+                            step: float = 1e-6) -> dict[str, float]:
     """Dimensional stability and control derivatives at a trim (body axes, SI).
 
     Force derivatives are per unit mass (X_u = (1/m) ∂X/∂u [1/s], ...), moment

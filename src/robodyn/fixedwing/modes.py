@@ -19,10 +19,17 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from robodyn._typing import ArrayLike
 from robodyn.errors import InputError
+
+if TYPE_CHECKING:
+    from robodyn.fixedwing.aircraft import Aircraft
+    from robodyn.fixedwing.linearize import Linearization
+    from robodyn.fixedwing.trim import TrimResult
 
 __all__ = [
     "Mode",
@@ -97,7 +104,7 @@ def _real_mode(name, lam, vec=None):
     return Mode(name, lam, abs(lam.real), 1.0 if lam.real < 0 else -1.0, (lam,), vec)
 
 
-def classify_longitudinal(A) -> dict[str, Mode]:
+def classify_longitudinal(A: ArrayLike) -> dict[str, Mode]:
     """Short period and phugoid of a 4×4 longitudinal A (u, w, q, θ) or (V, α, q, θ).
 
     >>> A = [[-0.045, 0.036, 0, -32.2], [-0.369, -2.02, 176, 0],
@@ -116,7 +123,7 @@ def classify_longitudinal(A) -> dict[str, Mode]:
             "phugoid": _pair_mode("phugoid", list(ev[:2]), vec[:, 0])}
 
 
-def classify_lateral(A) -> dict[str, Mode]:
+def classify_lateral(A: ArrayLike) -> dict[str, Mode]:
     """Roll subsidence, spiral and Dutch roll of a 4×4 lateral A (v or β, p, r, φ).
 
     >>> A = [[-0.254 / 1, 0, -1, 0.183], [-15.98, -8.40, 2.19, 0], [4.50, -0.35, -0.76, 0],
@@ -158,7 +165,7 @@ def classify_lateral(A) -> dict[str, Mode]:
 class Modes(Mapping):
     """The named modes; ``m["phugoid"]`` or ``m.phugoid``; ``table()`` prints them."""
 
-    def __init__(self, items: dict[str, Mode]):
+    def __init__(self, items: dict[str, Mode]) -> None:
         self._m = dict(items)
 
     def __getitem__(self, k: str) -> Mode:
@@ -197,7 +204,7 @@ class Modes(Mapping):
         return "\n".join(lines)
 
 
-def modes(model, trim_result=None) -> Modes:
+def modes(model: Linearization | Aircraft, trim_result: TrimResult | None = None) -> Modes:
     """The five modes of a :class:`Linearization`, or of an aircraft at ``trim_result``.
 
     >>> from robodyn.fixedwing import techpod, trim
@@ -229,7 +236,8 @@ class StaticStability:
     neutral_point: float
 
 
-def static_stability(aircraft, trim_result, step: float = 1e-6) -> StaticStability:
+def static_stability(aircraft: Aircraft, trim_result: TrimResult,
+                     step: float = 1e-6) -> StaticStability:
     """Static stability derivatives of the aero model at the trim (central differences).
 
     Moment derivatives are in the model's own axes (body axes for the Techpod).

@@ -18,12 +18,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq, minimize_scalar
 
 from robodyn.errors import InputError
+
+if TYPE_CHECKING:
+    from robodyn.fixedwing.aircraft import Aircraft
 
 __all__ = [
     "Performance",
@@ -49,7 +53,7 @@ def _rho(ac, altitude):
     return r(ac, altitude)
 
 
-def polar(aircraft, alpha: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+def polar(aircraft: Aircraft, alpha: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """(C_L, C_D) of the clean aircraft at angles of attack ``alpha`` [rad].
 
     >>> from robodyn.fixedwing import techpod
@@ -70,7 +74,7 @@ def _cd(ac, a):
     return float(np.real(ac.aero(a, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[0]))
 
 
-def stall_speed(aircraft, altitude: float = 0.0, load_factor: float = 1.0) -> float:
+def stall_speed(aircraft: Aircraft, altitude: float = 0.0, load_factor: float = 1.0) -> float:
     """V_s = √(2 n W / (ρ S C_L,max)) [m/s].
 
     >>> from robodyn.fixedwing import techpod
@@ -82,7 +86,8 @@ def stall_speed(aircraft, altitude: float = 0.0, load_factor: float = 1.0) -> fl
                      / (_rho(aircraft, altitude) * aircraft.wing_area * clmax))
 
 
-def level_flight(aircraft, airspeeds: ArrayLike, altitude: float = 0.0) -> dict[str, np.ndarray]:
+def level_flight(aircraft: Aircraft, airspeeds: ArrayLike,
+                 altitude: float = 0.0) -> dict[str, np.ndarray]:
     """Level-flight curves at ``airspeeds`` [m/s]: α [rad], C_L, C_D, drag [N],
     power_required [W], thrust_available [N], power_available [W], climb_rate [m/s],
     sink_rate [m/s] (gliding). NaN below the stall speed.
@@ -144,7 +149,8 @@ class Performance:
     range_speed: float
 
 
-def performance(aircraft, altitude: float = 0.0, max_speed: float | None = None) -> Performance:
+def performance(aircraft: Aircraft, altitude: float = 0.0,
+                max_speed: float | None = None) -> Performance:
     """All the key numbers (see the module docstring); searches V in (V_s, ``max_speed``].
 
     >>> from robodyn.fixedwing import techpod
@@ -191,7 +197,7 @@ def performance(aircraft, altitude: float = 0.0, max_speed: float | None = None)
                        v_cl, float(v_top), v_mp, v_md)
 
 
-def turn_performance(aircraft, bank: ArrayLike, airspeed: float) -> dict[str, np.ndarray]:
+def turn_performance(aircraft: Aircraft, bank: ArrayLike, airspeed: float) -> dict[str, np.ndarray]:
     """Level turn at bank φ [rad]: radius R = V²/(g tan φ) [m], load factor n = 1/cos φ,
     turn rate ψ̇ = g tan φ / V [rad/s], stall speed in the turn V_s √n [m/s].
 

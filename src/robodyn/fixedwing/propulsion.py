@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robodyn._typing import ArrayLike
+
 __all__ = ["Propulsion", "QuadraticThrust"]
 
 
@@ -62,7 +64,8 @@ class QuadraticThrust(Propulsion):
         return cls(k_t=float(max_thrust))
 
     @classmethod
-    def beard(cls, prop_area: float, c_prop: float, k_motor: float, rho_ref: float):
+    def beard(cls, prop_area: float, c_prop: float, k_motor: float,
+              rho_ref: float) -> QuadraticThrust:
         """T = ½ ρ S_prop C_prop ((k_motor δt)² − V²) (Beard & McLain 2012, eq. 4.18).
 
         >>> round(QuadraticThrust.beard(0.2027, 1.0, 80.0, 1.2682)(1.0, 0.0, 1.2682), 2)
@@ -72,7 +75,8 @@ class QuadraticThrust(Propulsion):
         return cls(k_tt=h * k_motor**2, k_vv=-h, density_exponent=1.0, rho_ref=rho_ref)
 
     @classmethod
-    def propeller(cls, diameter: float, max_rev_per_s: float, ct, rho_ref: float = 1.225):
+    def propeller(cls, diameter: float, max_rev_per_s: float, ct: ArrayLike,
+                  rho_ref: float = 1.225) -> QuadraticThrust:
         """T = ρ n² D⁴ (C_T0 + C_T1 J + C_T2 J²), J = V/(n D), n = n_max δt [rev/s].
 
         >>> p = QuadraticThrust.propeller(0.3, 150.0, (0.1, -0.1, 0.0))

@@ -18,10 +18,20 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from robodyn._typing import ArrayLike
 from robodyn.errors import InputError, SimulationError
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+    from robodyn.fixedwing.aircraft import Aircraft
+    from robodyn.fixedwing.autopilot import Autopilot
+    from robodyn.fixedwing.eom import FixedWing
+    from robodyn.sim.trajectory import Trajectory
 
 __all__ = ["FastTrajectory", "rollout", "rollout_batch", "simulate"]
 
@@ -47,8 +57,10 @@ def _setup(aircraft, autopilot, inputs, wind):
     return P, AP, TP, w, u0
 
 
-def rollout(aircraft, x0, duration: float, dt: float = 1.0 / 120.0, *, autopilot=None,
-            inputs=None, wind=None, every: int = 1) -> FastTrajectory:
+def rollout(aircraft: Aircraft, x0: ArrayLike, duration: float, dt: float = 1.0 / 120.0, *,
+            autopilot: Autopilot | None = None,
+            inputs: ArrayLike | None = None, wind: ArrayLike | None = None,
+            every: int = 1) -> FastTrajectory:
     """Closed-loop (``autopilot``) or open-loop (constant ``inputs``) RK4 run, compiled.
 
     The autopilot is called before every step (its rate becomes 1/dt); its memory
@@ -79,8 +91,9 @@ def rollout(aircraft, x0, duration: float, dt: float = 1.0 / 120.0, *, autopilot
     return FastTrajectory(np.arange(m + 1) * dt * every, xs, u, {"steps": n, "dt": dt})
 
 
-def rollout_batch(aircraft, x0, duration: float, dt: float = 1.0 / 120.0, *, autopilot=None,
-                  inputs=None, wind=None) -> np.ndarray:
+def rollout_batch(aircraft: Aircraft, x0: ArrayLike, duration: float, dt: float = 1.0 / 120.0, *,
+                  autopilot: Autopilot | Sequence[Autopilot] | None = None,
+                  inputs: ArrayLike | None = None, wind: ArrayLike | None = None) -> np.ndarray:
     """Final states (B, 12) of B independent rollouts from x0 (B, 12), in parallel.
 
     ``autopilot``: one (copied per rollout) or a list of B; ``inputs``: (4,) or (B, 4).
@@ -139,7 +152,9 @@ def _local_rk4(system, x0, t_final, dt, controller, u):
     return FastTrajectory(np.array(ts), np.array(xs), np.array(us), {"engine": "local rk4"})
 
 
-def simulate(system, x0, t_final: float, dt: float = 0.01, controller=None, u=None):
+def simulate(system: Aircraft | FixedWing, x0: ArrayLike, t_final: float, dt: float = 0.01,
+             controller: Callable[..., ArrayLike] | None = None,
+             u: ArrayLike | None = None) -> Trajectory | FastTrajectory:
     """Run a System (an :class:`Aircraft` or :class:`FixedWing`) with fixed-step RK4.
 
     Uses ``robodyn.sim.simulate`` when available (its :class:`Trajectory` comes

@@ -23,12 +23,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import least_squares, root
 
 from robodyn.errors import ConvergenceError, InputError
 from robodyn.fixedwing.aero import stall_angle
+
+if TYPE_CHECKING:
+    from robodyn.fixedwing.aircraft import Aircraft
 
 __all__ = ["TrimResult", "trim"]
 
@@ -147,7 +151,7 @@ def _make_f(ac):
 
 
 def trim(
-    aircraft,
+    aircraft: Aircraft,
     airspeed: float,
     flight_path_angle: float = 0.0,
     turn_radius: float | None = None,
