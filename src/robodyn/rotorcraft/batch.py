@@ -18,6 +18,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit, prange
@@ -31,6 +32,13 @@ from robodyn.rotorcraft import _lanes
 from robodyn.rotorcraft.trajectories import NREF, ref_eval
 from robodyn.rotorcraft.vehicle import Multirotor
 from robodyn.rotorcraft.wind import Wind
+
+if TYPE_CHECKING:
+    from robodyn.rotorcraft.control import (
+        CourseCascade,
+        GeometricController,
+        ThrustVectorController,
+    )
 
 __all__ = ["RolloutResult", "batch_dynamics", "rollout"]
 
@@ -146,7 +154,9 @@ KERNELS = ("auto", "lanes", "rows")
 LANES_MIN = 16  # "auto" runs batches of at least this many quadrotors on the lane kernel
 
 
-def rollout(vehicle: Multirotor, controller, x0: ArrayLike, t_final: float,
+def rollout(vehicle: Multirotor,
+            controller: GeometricController | CourseCascade | ThrustVectorController,
+            x0: ArrayLike, t_final: float,
             substeps: int = 2, wind: Wind | None = None, wind_dt: float = 0.01,
             log_every: int = 1, parallel: bool | None = None,
             kernel: str = "auto") -> RolloutResult:

@@ -25,12 +25,13 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.errors import InputError
 from robodyn.rotorcraft import _control_kernels as CK
 from robodyn.rotorcraft.allocation import Allocator
@@ -291,7 +292,8 @@ class NoisyFeedback:
     [rad/s]. Reproducible through ``seed``; ``reset()`` restarts the noise sequence.
     """
 
-    def __init__(self, controller, vehicle: Multirotor, position_std: float = 0.0,
+    def __init__(self, controller: Callable[[float, FloatArray], ArrayLike], vehicle: Multirotor,
+                 position_std: float = 0.0,
                  attitude_std: float = 0.0, velocity_std: float = 0.0, rate_std: float = 0.0,
                  seed: int | None = 0) -> None:
         stds: Sequence[float] = (position_std, attitude_std, velocity_std, rate_std)

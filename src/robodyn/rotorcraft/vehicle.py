@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -149,7 +150,7 @@ class MultirotorParams:
     def n_rotors(self) -> int:
         return self.rotor_positions.shape[0]
 
-    def replace(self, **changes) -> MultirotorParams:
+    def replace(self, **changes: Any) -> MultirotorParams:
         """A copy with some fields changed (validated again)."""
         return replace(self, **changes)
 
@@ -439,7 +440,7 @@ class Multirotor:
             eff[i] = 0.0
         return Multirotor(self.params.replace(efficiency=eff), wind=self.wind)
 
-    def with_params(self, **changes) -> Multirotor:
+    def with_params(self, **changes: Any) -> Multirotor:
         """The same vehicle with some parameters changed."""
         return Multirotor(self.params.replace(**changes), wind=self.wind)
 
@@ -451,7 +452,7 @@ def _alternating(n: int, first: int = 1) -> np.ndarray:
     return first * (-1.0) ** np.arange(n)
 
 
-def hexacopter(**overrides) -> Multirotor:
+def hexacopter(**overrides: Any) -> Multirotor:
     """The course's hexacopter (exercise 4): arm 0.215 m, b = 8.5e-6 N s², d = 8.04e-5 N m s²,
     Θ = diag(0.034, 0.034, 0.09) kg m², m = 1.5 kg, rotor i at 30° + 60°(i−1), alternating
     spins (rotor 1 counter-clockwise), instantaneous motors, ω ≥ 0 only (no upper limit).
@@ -480,7 +481,7 @@ def quadrotor(mass: float = 0.03, arm: float = 0.043, layout: str = "x",
               inertia: ArrayLike | Sequence[float] = (1.43e-5, 1.43e-5, 2.89e-5),
               thrust_constant: float = 2.3e-8, drag_constant: float = 7.8e-10,
               motor_time_constant: float = 0.0, omega_max: float = 2500.0,
-              spins: ArrayLike | None = None, **overrides) -> Multirotor:
+              spins: ArrayLike | None = None, **overrides: Any) -> Multirotor:
     """A quadrotor; the defaults are Crazyflie-sized (30 g, 43 mm arms, Forster 2015's
     identified b = 2.3e-8 N s², d = 7.8e-10 N m s², ω ≤ 2500 rad/s).
 

@@ -20,6 +20,7 @@ so that u has the autocorrelation σ_u² e^{−Vτ/L_u} and v, w σ² e^{−Vτ/
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -157,7 +158,7 @@ class DrydenWind(Wind):
 
     @classmethod
     def low_altitude(cls, height: float, wind_speed_20ft: float, mean_direction: float = 0.0,
-                     **kw) -> DrydenWind:
+                     **kw: Any) -> DrydenWind:
         """MIL-F-8785C below 1000 ft: L_w = h, L_u = L_v = h/(0.177 + 0.000823 h)^1.2,
         σ_w = 0.1 W_20, σ_u = σ_v = σ_w/(0.177 + 0.000823 h)^0.4 (h, L in ft; given here in
         m), with the mean wind W_20 [m/s] at 20 ft blowing toward ``mean_direction`` [rad]."""
