@@ -30,10 +30,24 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from robodyn._typing import ArrayLike
 from robodyn.errors import InputError, ModelFileError
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from typing import TypeAlias
+
+    from robodyn.fixedwing.aircraft import Aircraft
+    from robodyn.model.model import Model
+    from robodyn.rotorcraft.vehicle import Multirotor
+    from robodyn.sim.contacts import SoftContact
+    from robodyn.sim.robot import RobotSystem
+
+    Viewable: TypeAlias = "Scene | Model | RobotSystem | Multirotor | Aircraft"
 
 __all__ = ["Scene", "Shape", "aircraft_scene", "load_mesh", "multicopter_scene", "robot_scene"]
 
@@ -89,7 +103,7 @@ class Scene:
     def bodies(self) -> list[str]:
         return sorted({s.body for s in self.shapes} | set(self.frames))
 
-    def check_state(self, x) -> np.ndarray:
+    def check_state(self, x: ArrayLike) -> np.ndarray:
         x = np.asarray(x, dtype=float).reshape(-1)
         if self.nx is not None and x.shape[0] != self.nx:
             raise InputError(f"scene {self.name!r} needs a state of {self.nx} entries, "
@@ -98,25 +112,25 @@ class Scene:
             raise InputError(f"scene {self.name!r}: the state has NaN or inf entries")
         return x
 
-    def poses(self, x) -> dict[str, np.ndarray]:
+    def poses(self, x: ArrayLike) -> dict[str, np.ndarray]:
         """{body: world_T_body} at state x (the scene's root applied)."""
         return {k: self.root @ T for k, T in self.pose_fn(self.check_state(x)).items()}
 
-    def arrows(self, x) -> np.ndarray:
+    def arrows(self, x: ArrayLike) -> np.ndarray:
         """(N, 2, 3) force arrows at state x, world frame (N = 0 without ``arrow_fn``)."""
         if self.arrow_fn is None:
             return np.zeros((0, 2, 3))
         a = np.asarray(self.arrow_fn(self.check_state(x)), dtype=float).reshape(-1, 2, 3)
         return a @ self.root[:3, :3].T + self.root[:3, 3]
 
-    def trail(self, xs) -> np.ndarray:
+    def trail(self, xs: ArrayLike) -> np.ndarray:
         """(N, 3) trail points of the states xs, world frame (N = 0 without ``trail_fn``)."""
         if self.trail_fn is None:
             return np.zeros((0, 3))
         p = np.array([self.trail_fn(self.check_state(x)) for x in xs]).reshape(-1, 3)
         return p @ self.root[:3, :3].T + self.root[:3, 3]
 
-    def bounds(self, x) -> tuple[np.ndarray, np.ndarray]:
+    def bounds(self, x: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """(low, high) corners of the box holding every shape at state x."""
         P = self.poses(x)
         pts = [s.world_vertices(P[s.body]) for s in self.shapes]
@@ -147,7 +161,8 @@ def _load_mesh_cached(path: str, scale: tuple[float, float, float]):
     return v, f
 
 
-def load_mesh(path: str | os.PathLike, scale=(1.0, 1.0, 1.0)) -> tuple[np.ndarray, np.ndarray]:
+def load_mesh(path: str | os.PathLike,
+              scale: ArrayLike = (1.0, 1.0, 1.0)) -> tuple[np.ndarray, np.ndarray]:
     """(vertices (n, 3), faces (m, 3)) of an STL, DAE (Collada) or OBJ file, scaled."""
     p = Path(path)
     if not p.is_file():
@@ -245,7 +260,8 @@ def _color(rgba) -> tuple[int, int, int]:
     return tuple(int(np.rint(255 * k)) for k in c)
 
 
-def robot_scene(model, contacts=None, visuals: bool = True, frames=None) -> Scene:
+def robot_scene(model: Model, contacts: Sequence[SoftContact] | None = None, visuals: bool = True,
+                frames: Sequence[str] | None = None) -> Scene:
     """The scene of a robot model; its state is x = (q, v) (or q alone).
 
     Bodies with URDF visuals show them (``visuals=False`` ignores them); bodies without
@@ -349,7 +365,7 @@ def _quat_rotmat(xi) -> np.ndarray:
     return quat_to_rotmat(np.asarray(xi, dtype=float) / np.linalg.norm(xi))
 
 
-def multicopter_scene(vehicle) -> Scene:
+def multicopter_scene(vehicle: Multirotor) -> Scene:
     """A multicopter (state (r, ξ_IB, v, ω), z up): arms, rotor discs, body, its trail."""
     p = vehicle.params
     body = f"/{_node(p.name)}/body"
@@ -379,7 +395,7 @@ def multicopter_scene(vehicle) -> Scene:
 _ZUP_NED = _T(R=np.diag([1.0, -1.0, -1.0]))
 
 
-def aircraft_scene(aircraft) -> Scene:
+def aircraft_scene(aircraft: Aircraft) -> Scene:
     """A fixed-wing aircraft (state (u, v, w, p, q, r, φ, θ, ψ, n, e, d), NED and FRD body):
     fuselage, wing, tailplane and fin sized from span and chord, and its trail."""
     from robodyn.fixedwing.eom import rotation_ned_body
@@ -405,7 +421,7 @@ def aircraft_scene(aircraft) -> Scene:
                  axes_length=0.3 * b, nx=12)
 
 
-def scene_for(thing, **kwargs) -> Scene:
+def scene_for(thing: Viewable, **kwargs: Any) -> Scene:
     """The scene of a robot :class:`~robodyn.model.Model`, a :class:`~robodyn.sim.RobotSystem`
     (its contacts become force arrows), a multicopter or a fixed-wing aircraft."""
     from robodyn.model import Model

@@ -23,11 +23,20 @@ import io
 import os
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError
 from robodyn.viz.scene import _FORCE, Scene, scene_for
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from robodyn.fixedwing.rollout import FastTrajectory
+    from robodyn.sim.trajectory import Trajectory
+    from robodyn.viz.scene import Viewable
 
 __all__ = ["LiveController", "Viewer", "export_html"]
 
@@ -52,8 +61,8 @@ class Viewer:
     ``update(x)`` to move it, ``play(trajectory)`` to replay a run, ``close()`` to stop.
     """
 
-    def __init__(self, thing, host: str = "127.0.0.1", port: int = 8080, trail: bool = True,
-                 quiet: bool = True):
+    def __init__(self, thing: Viewable, host: str = "127.0.0.1", port: int = 8080,
+                 trail: bool = True, quiet: bool = True) -> None:
         viser = _viser()
         self.scene: Scene = scene_for(thing)
         # viser prints a banner even with verbose=False; keep it off the CLI's output
@@ -93,7 +102,7 @@ class Viewer:
                               faces=sh.faces.astype(np.uint32), color=sh.color,
                               position=tuple(p), wxyz=tuple(q), flat_shading=False)
 
-    def frame_states(self, xs) -> None:
+    def frame_states(self, xs: ArrayLike) -> None:
         """Point the (initial) camera at the box holding the scene over the states xs."""
         xs = np.asarray(xs, dtype=float)
         pick = xs[np.unique(np.linspace(0, len(xs) - 1, min(len(xs), 20)).astype(int))]
@@ -103,7 +112,7 @@ class Viewer:
         self.server.initial_camera.look_at = tuple(c)
         self.server.initial_camera.position = tuple(c + size * np.array([1.1, 1.1, 0.8]))
 
-    def update(self, x, t: float | None = None) -> None:
+    def update(self, x: ArrayLike, t: float | None = None) -> None:
         """Move the bodies to state x (and the force arrows, and the trail)."""
         with self.server.atomic():
             for body, T in self.scene.poses(x).items():
@@ -132,7 +141,8 @@ class Viewer:
                     self._trail_handle = self.server.scene.add_line_segments(
                         "/trail", points=seg, colors=(40, 40, 40))
 
-    def play(self, trajectory, speed: float = 1.0, fps: float = 30.0, serializer=None,
+    def play(self, trajectory: Trajectory | FastTrajectory, speed: float = 1.0, fps: float = 30.0,
+             serializer: Any | None = None,
              max_frames: int | None = None) -> int:
         """Replay a Trajectory at ``speed`` × real time, ``fps`` frames per second (at most
         ``max_frames``); ``serializer``: record into it instead of sleeping. Returns the
@@ -188,8 +198,9 @@ class LiveController:
     """A controller that updates ``viewer`` (every ``every`` calls) before it calls
     ``controller`` (or returns zeros(nu) without one); pace it with ``realtime``."""
 
-    def __init__(self, viewer: Viewer, controller=None, nu: int = 0, every: int = 1,
-                 realtime: bool = False):
+    def __init__(self, viewer: Viewer,
+                 controller: Callable[[float, FloatArray], ArrayLike] | None = None,
+                 nu: int = 0, every: int = 1, realtime: bool = False) -> None:
         self.viewer, self.controller, self.nu = viewer, controller, int(nu)
         self.every, self.realtime = max(1, int(every)), bool(realtime)
         self.rate = getattr(controller, "rate", None)
@@ -229,7 +240,8 @@ def _without_notices(html: str) -> str:
     return html if head_end < 0 else html[:head_end] + _HIDE_NOTICES + html[head_end:]
 
 
-def export_html(thing, trajectory, path: str | os.PathLike, fps: float = 25.0,
+def export_html(thing: Viewable, trajectory: Trajectory | FastTrajectory, path: str | os.PathLike,
+                fps: float = 25.0,
                 max_frames: int = 250, speed: float = 1.0, dark_mode: bool = False) -> Path:
     """Write a self-contained HTML page that replays ``trajectory`` of ``thing`` (a Scene,
     Model, RobotSystem, multicopter or aircraft) in a loop; it opens offline from disk.
