@@ -85,7 +85,7 @@ def single_calls(name: str, rounds: int, n: int) -> dict[str, dict[str, float]]:
                          np.empty((m.nv, m.nv)), np.empty(m.nv))
     c = JointCore(m)
     fs = c.spec(f)
-    mi, d = c.mi, c.d
+    d = c.d
     pin, pm, to_pin, tree = _pin(m)
     pd = pm.createData()
     qp, vp, ap, _ = to_pin(tree, q, v, a)
@@ -97,16 +97,16 @@ def single_calls(name: str, rounds: int, n: int) -> dict[str, dict[str, float]]:
         return pin.updateFramePlacement(pm, pd, fid)
 
     cases = {
-        "frame pose": (lambda: c._pose(mi, d, fs, q, T), lambda: FW._pose(plan, q, T),
+        "frame pose": (lambda: c._pose(d, fs, q, T), lambda: FW._pose(plan, q, T),
                        pin_pose),
-        "jacobian": (lambda: c._jac(mi, d, fs, q, J), lambda: JA._jac(plan, q, 0, J),
+        "jacobian": (lambda: c._jac(d, fs, q, J), lambda: JA._jac(plan, q, 0, J),
                      lambda: pin.computeFrameJacobian(pm, pd, qp, fid, LWA)),
-        "rnea": (lambda: c._rnea(mi, d, q, v, a, tau),
+        "rnea": (lambda: c._rnea(d, q, v, a, tau),
                  lambda: NE._rnea1(dc.P, q, v, a, tau, NE._RNEA),
                  lambda: pin.rnea(pm, pd, qp, vp, ap)),
-        "crba": (lambda: c._crba(mi, d, q, M), lambda: CR._crba1(dc.P, q, M),
+        "crba": (lambda: c._crba(d, q, M), lambda: CR._crba1(dc.P, q, M),
                  lambda: pin.crba(pm, pd, qp)),
-        "aba": (lambda: c._aba(mi, d, q, v, a, qdd),
+        "aba": (lambda: c._aba(d, q, v, a, qdd),
                 lambda: AB._aba1(dc.P, q, v, a, qdd, AB._DAMPED),
                 lambda: pin.aba(pm, pd, qp, vp, ap)),
     }

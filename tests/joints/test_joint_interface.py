@@ -109,8 +109,9 @@ def test_unknown_kind_raises_in_every_kernel():
     tree = random_tree(np.random.default_rng(4), floating=True, kinds=ALL_KINDS[:3])
     core = JointCore(tree)
     q, v = neutral(tree), np.zeros(tree.nv)
-    core.mi = core.mi.copy()
-    core.mi[2, layout.I_KIND] = 77  # forge an unknown kind
+    mi = core.mi.copy()
+    mi[2, layout.I_KIND] = 77  # forge an unknown kind
+    core.mi = mi  # re-packs the model array d
     calls = [lambda: core.frame_pose(q, tree.frames[1][0]),
              lambda: core.frame_jacobian(q, tree.frames[1][0]), lambda: core.body_poses(q),
              lambda: core.rnea(q, v, v), lambda: core.crba(q), lambda: core.aba(q, v, v)]

@@ -18,16 +18,17 @@ from robodyn.model.joints import JointTree, check_status, from_model, layout
 
 __all__ = ["JointCore", "entry_points"]
 
-_I2, _F2 = types.int64[:, ::1], types.float64[:, ::1]  # mi; mf and ws
+_F2 = types.float64[:, ::1]  # the model array d
 _F1, _A1, _A2 = types.float64[::1], types.Array(types.float64, 1, "A"), \
     types.Array(types.float64, 2, "A")
+_I = types.int64  # a frame spec's offset in d
 SIGNATURES = {
-    "frame_pose": (K.frame_pose, (_I2, _F2, _F1, _A1, _A2)),
-    "frame_jacobian": (K.frame_jacobian, (_I2, _F2, _F1, _A1, _A2)),
-    "forward_kinematics": (K.forward_kinematics, (_I2, _F2, _A1)),
-    "rnea": (D.rnea, (_I2, _F2, _A1, _A1, _A1, _A1)),
-    "crba": (D.crba, (_I2, _F2, _A1, _A2)),
-    "aba": (D.aba, (_I2, _F2, _A1, _A1, _A1, _A1)),
+    "frame_pose": (K.frame_pose, (_F2, _I, _A1, _A2)),
+    "frame_jacobian": (K.frame_jacobian, (_F2, _I, _A1, _A2)),
+    "forward_kinematics": (K.forward_kinematics, (_F2, _A1)),
+    "rnea": (D.rnea, (_F2, _A1, _A1, _A1, _A1)),
+    "crba": (D.crba, (_F2, _A1, _A2)),
+    "aba": (D.aba, (_F2, _A1, _A1, _A1, _A1)),
 }
 _ENTRY: dict = {}
 
@@ -44,14 +45,16 @@ def entry_points() -> dict:
 
 
 class JointCore:
-    """Packed model (mi, mf), the model-and-workspace array d = [mf | ws] and frame specs."""
+    """Packed model (mi, mf) and the model array d = [mf | ws | mi] + frame specs: the one
+    array every kernel takes (``layout.model_array``)."""
 
     def __init__(self, tree):
         if not isinstance(tree, JointTree):
             tree = from_model(tree)
         self.tree = tree
-        self.mi, self.mf = tree.pack()
-        self.d = layout.workspace(self.mi.shape[0], self.mf)
+        self._specs = [tree.frame_spec(k) for k in range(len(tree.frames))]
+        self._mi, self.mf = tree.pack()
+        self._repack()
         self.nq, self.nv = tree.nq, tree.nv
         self._fs: dict = {}
         e = entry_points()
@@ -59,49 +62,62 @@ class JointCore:
             e["forward_kinematics"]
         self._rnea, self._crba, self._aba = e["rnea"], e["crba"], e["aba"]
 
-    def spec(self, frame) -> np.ndarray:
+    def _repack(self) -> None:
+        self.d, self._fo = layout.model_array(self._mi, self.mf, self._specs)
+
+    @property
+    def mi(self) -> np.ndarray:
+        """The int records (nb + 1, NI); setting them re-packs d."""
+        return self._mi
+
+    @mi.setter
+    def mi(self, mi: np.ndarray) -> None:
+        self._mi = mi
+        self._repack()
+
+    def spec(self, frame) -> int:
+        """The flat offset of the frame's spec in d (what the frame kernels take)."""
         s = self._fs.get(frame)
         if s is None:
-            s = self._fs[frame] = self.tree.frame_spec(frame)
+            s = self._fs[frame] = self._fo[self.tree.frame_index(frame)]
         return s
 
     def frame_pose(self, q, frame, out=None) -> np.ndarray:
         """world_T_frame (4, 4)."""
         out = np.empty((4, 4)) if out is None else out
-        check_status(self._pose(self.mi, self.d, self.spec(frame), q, out), self.mi)
+        check_status(self._pose(self.d, self.spec(frame), q, out), self._mi)
         return out
 
     def frame_jacobian(self, q, frame, out=None) -> np.ndarray:
         """[J_P; J_R] (6, nv), world-aligned, at the frame origin."""
         out = np.empty((6, self.nv)) if out is None else out
-        check_status(self._jac(self.mi, self.d, self.spec(frame), q, out),
-                     self.mi)
+        check_status(self._jac(self.d, self.spec(frame), q, out), self._mi)
         return out
 
     def body_poses(self, q) -> np.ndarray:
         """world_T_body (nb, 4, 4) of every body."""
-        check_status(self._fk(self.mi, self.d, q), self.mi)
-        nb = self.mi.shape[0] - 1
+        check_status(self._fk(self.d, q), self._mi)
+        nb = self._mi.shape[0] - 1
         T = np.zeros((nb, 4, 4))
-        T[:, :3, :3] = self.d[1:, layout.W_RW:layout.W_RW + 9].reshape(nb, 3, 3)
-        T[:, :3, 3] = self.d[1:, layout.W_PW:layout.W_PW + 3]
+        T[:, :3, :3] = self.d[1:nb + 1, layout.W_RW:layout.W_RW + 9].reshape(nb, 3, 3)
+        T[:, :3, 3] = self.d[1:nb + 1, layout.W_PW:layout.W_PW + 3]
         T[:, 3, 3] = 1.0
         return T
 
     def rnea(self, q, v, a, out=None) -> np.ndarray:
         """τ (nv,), armature and damping included."""
         out = np.empty(self.nv) if out is None else out
-        check_status(self._rnea(self.mi, self.d, q, v, a, out), self.mi)
+        check_status(self._rnea(self.d, q, v, a, out), self._mi)
         return out
 
     def crba(self, q, out=None) -> np.ndarray:
         """M(q) (nv, nv), armature included."""
         out = np.empty((self.nv, self.nv)) if out is None else out
-        check_status(self._crba(self.mi, self.d, q, out), self.mi)
+        check_status(self._crba(self.d, q, out), self._mi)
         return out
 
     def aba(self, q, v, tau, out=None) -> np.ndarray:
         """q̈ (nv,) = M⁻¹ (τ − b − g), armature and damping included."""
         out = np.empty(self.nv) if out is None else out
-        check_status(self._aba(self.mi, self.d, q, v, tau, out), self.mi)
+        check_status(self._aba(self.d, q, v, tau, out), self._mi)
         return out

@@ -26,6 +26,7 @@ from robodyn.model.joints._joint import (
     OPTS,
     joint_biases,
     joint_transforms,
+    model_ints,
     s_mul,
     st_mul,
 )
@@ -181,9 +182,9 @@ def joint_pass(mi, mf, ws, q, v):
 
 # -- RNEA ------------------------------------------------------------------------------------
 @njit(**OPTS)
-def rnea(mi, d, q, v, a, tau):
+def rnea(d, q, v, a, tau):
     """τ = M(q) q̈ + b(q, q̇) + g(q) (+ armature q̈ + damping q̇) → tau (nv,)."""
-    mf = ws = d
+    mi, mf, ws = model_ints(d), d, d
     st = joint_pass(mi, mf, ws, q, v)
     if st != OK:
         return st
@@ -249,9 +250,9 @@ def composite_to_parent(ws, i, par):
 
 
 @njit(**OPTS)
-def crba(mi, d, q, M):
+def crba(d, q, M):
     """M(q) (nv × nv), armature on the diagonal → M."""
-    mf = ws = d
+    mi, mf, ws = model_ints(d), d, d
     nr = mi.shape[0]
     for r in range(M.shape[0]):
         for c in range(M.shape[1]):
@@ -411,9 +412,9 @@ def spd_inverse(ws, i, n):
 
 
 @njit(**OPTS)
-def aba(mi, d, q, v, tau, qdd):
+def aba(d, q, v, tau, qdd):
     """q̈ = M⁻¹ (τ − b − g) (armature and damping included) → qdd (nv,)."""
-    mf = ws = d
+    mi, mf, ws = model_ints(d), d, d
     st = joint_pass(mi, mf, ws, q, v)
     if st != OK:
         return st

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from robodyn.model.joints._joint import IOPTS, OPTS, joint_transforms
+from robodyn.model.joints._joint import IOPTS, OPTS, frame_at, joint_transforms, model_ints
 from robodyn.model.joints.layout import (
     I_IV,
     I_NV,
@@ -48,9 +48,9 @@ def world_pose(mi, ws, i):
 
 
 @njit(**OPTS)
-def forward_kinematics(mi, d, q):
+def forward_kinematics(d, q):
     """World poses of every body → ws[:, W_RW], ws[:, W_PW] (row 0: the world)."""
-    mf = ws = d
+    mi, mf, ws = model_ints(d), d, d
     st = joint_transforms(mi, mf, ws, q, False, q, 0, -1)
     if st != OK:
         return st
@@ -72,9 +72,9 @@ def chain_poses(mi, mf, ws, fs, q, want_s):
 
 
 @njit(**OPTS)
-def frame_pose(mi, d, fs, q, out):
+def frame_pose(d, fo, q, out):
     """world_T_frame (4 × 4) → out: T_IB T_BF along the frame's chain only."""
-    mf = ws = d
+    mi, fs, mf, ws = model_ints(d), frame_at(d, fo), d, d
     st = chain_poses(mi, mf, ws, fs, q, False)
     if st != OK:
         return st
@@ -90,9 +90,9 @@ def frame_pose(mi, d, fs, q, out):
 
 
 @njit(**OPTS)
-def frame_jacobian(mi, d, fs, q, J):
+def frame_jacobian(d, fo, q, J):
     """J = [J_P; J_R] (6 × nv), world-aligned, of the frame origin → J (zeros elsewhere)."""
-    mf = ws = d
+    mi, fs, mf, ws = model_ints(d), frame_at(d, fo), d, d
     st = chain_poses(mi, mf, ws, fs, q, True)
     if st != OK:
         return st

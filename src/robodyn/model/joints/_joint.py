@@ -41,6 +41,8 @@ from robodyn.errors import ModelError
 from robodyn.model.joints.layout import (
     BAD_KIND,
     BAD_QUAT,
+    D_I,
+    D_NR,
     F_AX1,
     F_AX2,
     F_E,
@@ -74,6 +76,19 @@ from robodyn.spatial._sincos import sincos1
 OPTS = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True}
 #: small helpers: inlined at numba's IR level (no reference counting of the arrays they index)
 IOPTS = {**OPTS, "inline": "always"}
+
+
+@njit(**IOPTS)
+def model_ints(d):
+    """mi of the model array d (``layout.model_array``): its body rows' int64 records."""
+    di = d.view(np.int64)
+    return di[:di[0, D_NR], D_I:]
+
+
+@njit(**IOPTS)
+def frame_at(d, fo):
+    """The frame spec stored at flat offset ``fo`` of the model array d."""
+    return d.reshape(d.size)[fo:]
 
 
 @njit(**OPTS)
