@@ -37,10 +37,25 @@ import re
 import sys
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from robodyn._typing import ArrayLike
 from robodyn.errors import InputError, ShapeError
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from robodyn.fixedwing.aircraft import Aircraft
+    from robodyn.fixedwing.linearize import Linearization
+    from robodyn.fixedwing.modes import Modes
+    from robodyn.fixedwing.rollout import FastTrajectory
+    from robodyn.rotorcraft.vehicle import Multirotor
+    from robodyn.sim.legged import LeggedRun
+    from robodyn.sim.system import System
+    from robodyn.sim.trajectory import Trajectory
 
 __all__ = [
     "DPI",
@@ -95,7 +110,7 @@ def _mpl():
 
 
 @contextlib.contextmanager
-def style(**overrides) -> Iterator[dict]:
+def style(**overrides: Any) -> Iterator[dict]:
     """Draw (and save) under :data:`STYLE` (plus ``overrides``); rcParams are restored after.
 
     >>> import matplotlib
@@ -252,9 +267,11 @@ def _series(tr, what: str, system) -> tuple[np.ndarray, np.ndarray]:
     return t, y.reshape(t.shape[0], -1)
 
 
-def plot_trajectory(tr, what: str = "x", indices: Sequence[int | str] | None = None,
+def plot_trajectory(tr: Trajectory | FastTrajectory | LeggedRun, what: str = "x",
+                    indices: Sequence[int | str] | None = None,
                     labels: Sequence[str] | None = None, unit: str | Sequence[str] | None = None,
-                    *, system=None, ax=None, title: str | None = None):
+                    *, system: System | None = None, ax: Axes | None = None,
+                    title: str | None = None) -> Figure:
     """Time histories of ``what`` in a run: "x", "u", a robot's "q" / "v", or a signal name.
 
     ``tr``: a :class:`~robodyn.sim.Trajectory` (or a fixed-wing ``FastTrajectory``, or a
@@ -342,8 +359,9 @@ def _check_series(t, a, name: str) -> np.ndarray:
     return a
 
 
-def plot_tracking(t, actual, reference, unit: str = "m", names: Sequence[str] | None = None,
-                  *, title: str | None = None):
+def plot_tracking(t: ArrayLike, actual: ArrayLike, reference: ArrayLike, unit: str = "m",
+                  names: Sequence[str] | None = None,
+                  *, title: str | None = None) -> Figure:
     """Tracking: each component of ``actual`` (solid) and ``reference`` (dashed), both (N, k)
     or (N,), and below the error norm e(t) = ‖r(t) − r_ref(t)‖ [unit].
 
@@ -400,9 +418,10 @@ def _cone_margin(F: np.ndarray, mu: float, axes: str = "xyz",
     return fn, mu * fn - ft
 
 
-def plot_contact_forces(tr, mu: float | None = None, frames: Sequence[str] | None = None, *,
+def plot_contact_forces(tr: Trajectory | FastTrajectory | LeggedRun, mu: float | None = None,
+                        frames: Sequence[str] | None = None, *,
                         axes: str | None = None, normal: Sequence[float] | None = None,
-                        system=None, title: str | None = None):
+                        system: System | None = None, title: str | None = None) -> Figure:
     """Normal forces F_n [N] of each contact and, with ``mu``, the friction-cone margin
     μ F_n − ‖F_t‖ [N] (≥ 0: inside the cone), else the ratio ‖F_t‖/F_n [-].
 
@@ -481,7 +500,8 @@ def plot_contact_forces(tr, mu: float | None = None, frames: Sequence[str] | Non
     return fig
 
 
-def plot_rotor_speeds(tr, vehicle, *, title: str | None = None):
+def plot_rotor_speeds(tr: Trajectory | FastTrajectory | LeggedRun, vehicle: Multirotor, *,
+                      title: str | None = None) -> Figure:
     """Rotor speeds ω_i [rad/s] of a multicopter run, with the hover speeds (dotted) and the
     limits ω_min, ω_max where finite.
 
@@ -541,8 +561,9 @@ def plot_rotor_speeds(tr, vehicle, *, title: str | None = None):
     return fig
 
 
-def plot_performance(aircraft, airspeeds=None, *, altitude: float = 0.0,
-                     title: str | None = None):
+def plot_performance(aircraft: Aircraft, airspeeds: ArrayLike | None = None, *,
+                     altitude: float = 0.0,
+                     title: str | None = None) -> Figure:
     """Level-flight performance of an aircraft against airspeed V [m/s]
     (:func:`robodyn.fixedwing.level_flight`): power required P = D V and available T V [W];
     drag D and full-throttle thrust T [N]; best climb rate (T − D) V / W and glide sink
@@ -644,8 +665,10 @@ def _draw_poles(ax, sets, damping_lines, radius, labels: bool) -> None:
     ax.set_ylabel("Im λ [rad/s]")
 
 
-def plot_poles(modes_or_A, *, ax=None, zoom: bool = True,
-               damping_lines: Sequence[float] = (0.2, 0.5, 0.7, 0.9), title: str | None = None):
+def plot_poles(modes_or_A: Modes | Linearization | ArrayLike, *, ax: Axes | None = None,
+               zoom: bool = True,
+               damping_lines: Sequence[float] = (0.2, 0.5, 0.7, 0.9),
+               title: str | None = None) -> Figure:
     """Pole map: eigenvalues λ = σ + iω_d of the linearized dynamics in the complex plane,
     one marker set per mode, named where known (:class:`~robodyn.fixedwing.Modes` or a
     :class:`~robodyn.fixedwing.Linearization`), with rays of constant damping
@@ -699,7 +722,7 @@ def plot_poles(modes_or_A, *, ax=None, zoom: bool = True,
 _FORMATS = {".png": "png", ".svg": "svg"}
 
 
-def save(fig, path: str | os.PathLike, *, dpi: int | None = None) -> Path:
+def save(fig: Figure, path: str | os.PathLike, *, dpi: int | None = None) -> Path:
     """Write ``fig`` to ``path`` as PNG or SVG (by the suffix) at ``dpi`` (default
     :data:`DPI`) under :func:`style`; makes the parent folder; returns the path.
 
@@ -738,7 +761,7 @@ def _has_quantity_and_unit(label: str) -> bool:
     return bool(m) and any(c.isalpha() for c in m["q"])
 
 
-def label_problems(fig) -> list[str]:
+def label_problems(fig: Figure) -> list[str]:
     """What keeps ``fig`` from being read on its own; an empty list when nothing does.
 
     Every axis with data has a label "quantity [unit]" ("[-]" for a ratio); an x axis
@@ -789,7 +812,7 @@ def label_problems(fig) -> list[str]:
     return problems
 
 
-def min_span(ax, span: float, axis: str = "y") -> None:
+def min_span(ax: Axes, span: float, axis: str = "y") -> None:
     """Widen ``axis`` ("x", "y" or "z") of ``ax`` to at least ``span`` (data units) around
     the middle of its current limits, so that a small transient is drawn small.
 
