@@ -377,7 +377,8 @@ def euler_to_quat_state(x: ArrayLike) -> np.ndarray:
     return np.concatenate([x[:6], xi, x[9:12]])
 
 
-def air_data(ac, x, wind=None, t: float = 0.0):
+def air_data(ac: Aircraft, x: ArrayLike, wind: Wind | ArrayLike | None = None,
+             t: float = 0.0) -> tuple[float, float, float]:
     """(V [m/s], α [rad], β [rad]) of a 12-state x.
 
     >>> from robodyn.fixedwing import techpod
