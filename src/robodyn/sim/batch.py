@@ -28,12 +28,24 @@ from __future__ import annotations
 import copy
 import os
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError
 from robodyn.sim.loop import simulate
 from robodyn.sim.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+    from concurrent.futures import Executor
+    from typing import TypeAlias
+
+    from robodyn.sim.integrators import Integrator
+    from robodyn.sim.system import Controller, System
+
+    ControllerArg: TypeAlias = Controller | Callable[[float, FloatArray], ArrayLike]
 
 __all__ = ["simulate_batch"]
 
@@ -62,9 +74,11 @@ def _split(tr: Trajectory, B: int) -> list[Trajectory]:
     return out
 
 
-def simulate_batch(system, x0, t_final: float, dt: float, controller=None,
-                   integrator="rk4", *, mode: str = "auto", executor=None,
-                   chunksize: int | None = None, **kwargs) -> list[Trajectory]:
+def simulate_batch(system: System | Sequence[System], x0: ArrayLike, t_final: float, dt: float,
+                   controller: ControllerArg | Sequence[ControllerArg] | None = None,
+                   integrator: str | Integrator = "rk4", *, mode: str = "auto",
+                   executor: Executor | None = None,
+                   chunksize: int | None = None, **kwargs: Any) -> list[Trajectory]:
     """B rollouts of :func:`~robodyn.sim.loop.simulate`; returns B trajectories in order.
 
     ``system``: one system, or a sequence of B (parameter sets); ``x0``: (B, nx),

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from robodyn._typing import ArrayLike
 from robodyn.errors import InputError
 from robodyn.model.model import Model
 
@@ -114,7 +115,7 @@ class SoftContact:
             raise InputError("stiffness, damping and friction must be non-negative and eps "
                              "positive")
 
-    def forces(self, model: Model, q, v) -> tuple[np.ndarray, np.ndarray]:
+    def forces(self, model: Model, q: ArrayLike, v: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """(F (..., n_c, 3) world-frame contact forces on the robot, J_P (..., n_c, 3, nv))."""
         from robodyn.kinematics.forward import frame_pose
         from robodyn.kinematics.jacobians import frame_jacobian
@@ -138,7 +139,7 @@ class SoftContact:
             Js.append(J)
         return np.stack(Fs, axis=-2), np.stack(Js, axis=-3)
 
-    def generalized_force(self, model: Model, q, v) -> np.ndarray:
+    def generalized_force(self, model: Model, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         """τ_c (..., nv) = Σ_i J_P,iᵀ F_i."""
         F, J = self.forces(model, q, v)
         return np.einsum("...cij,...ci->...j", J, F)

@@ -39,12 +39,19 @@ import time
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError, ModelFileError, SimulationError, UnknownNameError
 from robodyn.model.model import Model
 from robodyn.sim.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from robodyn.sim.system import Controller
 
 __all__ = ["MujocoPlant", "stripped_urdf"]
 
@@ -128,8 +135,10 @@ class MujocoPlant:
 
     def __init__(self, source: str | os.PathLike, model: Model | None = None, *,
                  lock_joints: Sequence[str] = (), timestep: float = 5e-4,
-                 integrator: str = "rk4", armature="model", damping="model",
-                 frictionloss=0.0, joint_limits: bool = False, torque_limit=None):
+                 integrator: str = "rk4", armature: str | ArrayLike = "model",
+                 damping: str | ArrayLike = "model",
+                 frictionloss: ArrayLike = 0.0, joint_limits: bool = False,
+                 torque_limit: bool | ArrayLike | None = None) -> None:
         mujoco = _mujoco()
         path = Path(source)
         if not path.is_file():
@@ -211,7 +220,7 @@ class MujocoPlant:
         self._mujoco = mujoco
 
     @classmethod
-    def panda(cls, **kw) -> MujocoPlant:
+    def panda(cls, **kw: Any) -> MujocoPlant:
         """The Franka Panda from the URDF :func:`robodyn.models.panda` loads, fingers locked."""
         from robodyn.model import robots
 
@@ -228,7 +237,7 @@ class MujocoPlant:
     def time(self) -> float:
         return float(self.mj_data.time)
 
-    def set_state(self, x, t: float = 0.0) -> None:
+    def set_state(self, x: ArrayLike, t: float = 0.0) -> None:
         """Put MuJoCo at x = (q, v) (robodyn order), time t, zero applied forces."""
         x = np.asarray(x, dtype=float)
         if x.shape != (self.nx,):
@@ -247,7 +256,7 @@ class MujocoPlant:
         d = self.mj_data
         return np.concatenate([d.qpos[self._qadr], d.qvel[self._vadr]])
 
-    def step(self, tau, n: int = 1) -> np.ndarray:
+    def step(self, tau: ArrayLike, n: int = 1) -> np.ndarray:
         """Hold τ (robodyn order; clipped at ``torque_limit``) over ``n`` MuJoCo steps."""
         tau = np.asarray(tau, dtype=float).reshape(-1)
         if tau.shape != (self.nu,):
@@ -271,8 +280,10 @@ class MujocoPlant:
         return T
 
     # -- runs ----------------------------------------------------------------
-    def simulate(self, controller, x0, t_final: float, *, control_rate: float = 1000.0,
-                 u=None, log_every: int = 1, divergence_bound: float = 1e8) -> Trajectory:
+    def simulate(self, controller: Controller | Callable[[float, FloatArray], ArrayLike],
+                 x0: ArrayLike, t_final: float, *, control_rate: float = 1000.0,
+                 u: ArrayLike | None = None, log_every: int = 1,
+                 divergence_bound: float = 1e8) -> Trajectory:
         """Run from x0 over [0, t_final] under ``controller`` (or the constant input ``u``).
 
         The controller runs at its ``rate`` [Hz] when it has one, else at

@@ -20,10 +20,14 @@ import os
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from robodyn.errors import InputError, NonFiniteError, RobodynError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["Trajectory"]
 
@@ -244,7 +248,7 @@ class Trajectory:
                     cols[f"{name}[{j}]"] = a2[:, j]
         return cols
 
-    def to_pandas(self):
+    def to_pandas(self) -> pd.DataFrame:
         """A :class:`pandas.DataFrame` indexed by t, one column per state, input and
         signal entry ("x[0]", "u[1]", "err"); ``df.attrs`` holds ``info``.
 
