@@ -33,7 +33,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from robodyn._typing import ArrayLike, FloatArray
+from robodyn._typing import ArrayLike
 from robodyn.errors import InputError
 
 __all__ = [
@@ -181,7 +181,7 @@ class CoefficientModel:
             acc = acc * alpha + c[k]
         return acc
 
-    def alpha_part(self, alpha: ArrayLike) -> FloatArray:
+    def alpha_part(self, alpha: ArrayLike) -> list[Any]:
         """The six α-only parts P_i(α) (stall blend, drag polar and tables applied).
 
         >>> m = CoefficientModel.from_dict({"CL": {"alpha": [0.0, 2.0]}})

@@ -242,7 +242,7 @@ def _density(ac, down) -> float:
 
 
 def aero_forces(ac: Aircraft, v_air: ArrayLike, omega: ArrayLike, u: ArrayLike,
-                rho: float) -> FloatArray:
+                rho: float) -> tuple[FloatArray, FloatArray, tuple[float, float, float]]:
     """Aerodynamic + thrust force F_B [N] and moment M_B [N m] in body axes.
 
     ``v_air`` (3,) air-relative velocity in body axes [m/s], ``omega`` (3,) body
