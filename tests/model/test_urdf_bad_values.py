@@ -109,3 +109,16 @@ def test_anymal_c_keeps_loading():
     assert m2.nv == 18
     assert np.isclose(sum(b.inertia.mass for b in m2.bodies),
                       sum(b.inertia.mass for b in m.bodies))
+
+
+def test_mjcf_triangle_violation_is_refused_and_strict_is_accepted():
+    pytest.importorskip("mujoco")
+    from robodyn.model.mjcf import load_mjcf
+
+    xml = ('<mujoco><worldbody><body name="a"><joint name="j" type="hinge"/>'
+           '<inertial pos="0 0 0" mass="1" diaginertia="{}"/></body></worldbody></mujoco>')
+    with pytest.raises(ModelFileError, match="A \\+ B >= C"):
+        load_mjcf(xml.format("1 1 5"), strict=True)
+    with pytest.raises(ModelFileError):
+        load_mjcf(xml.format("1 1 5"))
+    assert load_mjcf(xml.format("1 1 1.5"), strict=True).nv == 1

@@ -75,12 +75,15 @@ def _import_mujoco():
 
 def load_mjcf(source: str | bytes | os.PathLike[str], floating_base: bool = False,
               merge_fixed: bool = True, *,
-              name: str | None = None) -> Model:
+              name: str | None = None, strict: bool = False) -> Model:
     """Load an MJCF file (or XML string) through MuJoCo's compiler as a :class:`Model`.
 
     ``floating_base``: a single top-level body without a joint gets a free joint
     (one with a ``<freejoint/>`` already has it). ``merge_fixed``: welded bodies
-    are merged into their parent and kept as frames.
+    are merged into their parent and kept as frames. ``strict`` is accepted for symmetry
+    with :func:`~robodyn.model.urdf.load_urdf`: MuJoCo's compiler itself refuses inertias
+    that violate the triangle inequality (unless the file asks for ``balanceinertia``), so
+    MJCF loading is always strict about them.
 
     >>> m = load_mjcf('''<mujoco><compiler angle="radian"/>
     ...   <worldbody><body name="link" pos="0 0 1"><joint name="hinge" axis="0 1 0" range="-1 1"/>
