@@ -15,6 +15,11 @@ stage state on the manifold through ``system.integrate`` (x ⊕ δ):
       Y₂ = x ⊕ h/2 k₁,  Y₃ = x ⊕ h/2 k₂,  Y₄ = Y₂ ⊕ h (k₃ − k₁/2),
       x⁺ = (x ⊕ h (3k₁ + 2k₂ + 2k₃ − k₄)/12) ⊕ h (−k₁ + 2k₂ + 2k₃ + 3k₄)/12;
 
+- ``"implicitfast"`` (as MuJoCo's): semi-implicit Euler with the velocity-dependent
+  forces taken at v⁺ — (M + h (K_v + D)) v̇ = τ(u) − b − g − D v, v⁺ = v + h v̇,
+  q⁺ = q ⊕ h v⁺, K_v the controller's velocity gain, D the joint damping (needs
+  ``system.implicit_acceleration``, e.g. RobotSystem) — order 1, stable for stiff
+  joint dampers at any dt;
 - ``"dopri5"``: Dormand–Prince 5(4), embedded error estimate, vector spaces;
 - ``"rk4-adaptive"``: RK4 with step doubling (error = (x_{h/2,h/2} ⊖ x_h)/15,
   Richardson-extrapolated), manifold-correct, needs ``system.difference``;
@@ -55,6 +60,7 @@ __all__ = [
     "AdaptiveRK4",
     "DormandPrince",
     "ExplicitEuler",
+    "ImplicitFast",
     "Integrator",
     "ScipyIVP",
     "SemiImplicitEuler",
@@ -172,6 +178,43 @@ class RK4(Integrator):
             a = (3.0 * k1 + s - k4) * (h / 12.0)
             b = (s + 3.0 * k4 - k1) * (h / 12.0)
             return plus(plus(x, a), b)
+
+        return stepper
+
+
+@dataclass
+class ImplicitFast(Integrator):
+    """v̇ from (M + h (K_v + D)) v̇ = τ(u) − b − g − D v, v⁺ = v + h v̇, q⁺ = q ⊕ h v⁺ (order 1).
+
+    MuJoCo's ``implicitfast``: the velocity derivative of the forces — the joint-space
+    controller's K_v = −∂u/∂v (``velocity_gain``, (nu,) or (nu, nu); ``simulate`` fills it
+    from a controller with ``joint_gains()``), the joint damping and friction — is taken
+    implicitly, so stiff joint dampers (K_d h / M_ii ≫ 1) stay stable. Needs
+    ``system.implicit_acceleration(t, x, u, h, velocity_gain)`` (RobotSystem has it).
+    """
+
+    name: str = "implicitfast"
+    velocity_gain: object = None
+
+    def bind(self, system: System) -> Stepper:
+        acc = getattr(system, "implicit_acceleration", None)
+        sp = getattr(system, "split", None)
+        if acc is None or sp is None:
+            raise InputError(f"'implicitfast' needs a second-order system with "
+                             f"implicit_acceleration (a RobotSystem); {type(system).__name__} "
+                             "has none: use 'semi-implicit' or 'rk4'")
+        sp = int(sp)
+        f, gain = system.f, self.velocity_gain
+        plus = _plus(system) or (lambda x, d: x + d)
+        rate = getattr(system, "configuration_rate", None)
+
+        def stepper(t, x, u, h):
+            a = acc(t, x, u, h, gain)
+            d = np.zeros((*np.shape(a)[:-1], sp + np.shape(a)[-1]))
+            d[..., sp:] = h * a
+            xv = plus(x, d)
+            d[..., :sp] = h * (rate(t, xv) if rate is not None else f(t, xv, u)[..., :sp])
+            return plus(x, d)
 
         return stepper
 
@@ -389,6 +432,8 @@ _NAMES = {
     "euler": ExplicitEuler, "explicit-euler": ExplicitEuler,
     "semi-implicit": SemiImplicitEuler, "semi-implicit-euler": SemiImplicitEuler,
     "symplectic-euler": SemiImplicitEuler,
+    "implicitfast": ImplicitFast, "implicit-fast": ImplicitFast,
+    "implicit-damping": ImplicitFast,
     "rk4": RK4, "dopri5": DormandPrince, "rk45": DormandPrince, "rk4-adaptive": AdaptiveRK4,
 }
 
@@ -397,7 +442,7 @@ def get_integrator(spec: str | Integrator = "rk4", system: System | None = None,
                    **options) -> Integrator:
     """An :class:`Integrator` from a name (or the instance itself).
 
-    Names: "euler", "semi-implicit", "rk4", "dopri5", "rk4-adaptive", "adaptive"
+    Names: "euler", "semi-implicit", "rk4", "implicitfast", "dopri5", "rk4-adaptive", "adaptive"
     (dopri5 or rk4-adaptive, by ``system``'s state), "scipy" or "scipy:<method>".
     ``options`` (rtol, atol, ...) go to the constructor.
 

@@ -23,6 +23,7 @@ True
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -220,6 +221,10 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
                          f"{MAX_LOG_BYTES / 2**30:.3g} GiB: raise log_every or shorten the run")
     if engine not in ("auto", "python", "compiled"):
         raise InputError(f"engine must be 'auto', 'python' or 'compiled', got {engine!r}")
+    from robodyn.sim.controllers import joint_gains, warn_unstable_gains
+
+    warn_unstable_gains(system, controller, dt, integrator, x)
+    inputs = getattr(system, "input_signals", None)  # e.g. the applied (clipped) torques
     if engine != "python" and not integrator_options:
         from robodyn.sim import _compiled
 
@@ -230,6 +235,8 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
                                 u)
             if res is not None:
                 T, X, U, sig, extra = res
+                if inputs is not None:
+                    sig = {**sig, **inputs(U)}
                 wall = extra["wall_time"]
                 info = {"dt": dt, "t0": t0, "t_final": t_final, "steps": n,
                         "integrator": "rk4", "integrator_stats": {}, "log_every": log_every,
@@ -245,6 +252,10 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
                              + ("" if _compiled.available else
                                                     " (and the dynamics core's aba1 kernel)"))
     integ = get_integrator(integrator, system, **(integrator_options or {}))
+    if getattr(integ, "velocity_gain", False) is None and controller is not None:
+        gains = joint_gains(controller, system)  # implicitfast: the controller's K_d
+        if gains is not None:
+            integ = dataclasses.replace(integ, velocity_gain=gains[1])
     integ.stats = {}
     stepper = bind_bounded(integ, system, divergence_bound)
     if hasattr(system, "reset"):
@@ -333,6 +344,8 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
                 sig.put(j, ctrl_sig)
                 if sys_signals:
                     sig.put(j, system.signals)
+                if inputs is not None:
+                    sig.put(j, inputs(uk))
                 j += 1
             x_prev = x
             tc = t
@@ -363,6 +376,8 @@ def simulate(system: System, x0, t_final: float, dt: float, controller=None,
         sig.put(j, ctrl_sig)
         if sys_signals:
             sig.put(j, system.signals)
+        if inputs is not None:
+            sig.put(j, inputs(uk))
         j += 1
     finally:
         if bar is not None:

@@ -251,6 +251,52 @@ class RobotSystem:
             tau += c.generalized_force(self.model, q, v)
         return tau
 
+    def input_signals(self, u) -> dict:
+        """{"tau_applied": clip(u, ±τ_max)} (..., nu): the torques the actuators apply for the
+        command u (the simulation logs it next to ``u``, the command)."""
+        u = np.asarray(u, dtype=float)
+        return {"tau_applied": np.clip(u, -self.torque_limit, self.torque_limit)
+                if self._clip else u.copy()}
+
+    def implicit_acceleration(self, t: float, x: np.ndarray, u: np.ndarray, h: float,
+                              velocity_gain=None) -> np.ndarray:
+        """u̇ (..., nv) of (M + h K) u̇ = M f_u̇(t, x, u), K = Sᵀ K_v S + D + ∂τ_friction/∂v.
+
+        The velocity-dependent forces taken at v + h u̇ (``integrator="implicitfast"``):
+        ``velocity_gain`` K_v = −∂u/∂v, (nu,) or (nu, nu), of the controller (rows of
+        inputs at their torque limit drop out: their torque does not change), the joint
+        damping D (when ``damping``) and the slope of the smoothed Coulomb friction.
+        """
+        if self.hard is not None:
+            raise InputError("integrator 'implicitfast' does not take hard contacts (the KKT "
+                             "system): use 'rk4' or 'semi-implicit'")
+        nv, nq = self.nv, self.nq
+        x = np.asarray(x, dtype=float)
+        a0 = self.f(t, x, u)[..., nv:]
+        batch = x.shape[:-1]
+        K = np.zeros((*batch, nv, nv))
+        dg = np.zeros((*batch, nv))
+        if self.damping:
+            dg = dg + np.asarray(self.model.damping, dtype=float)
+        if self._coulomb:
+            th = np.tanh(x[..., nq:] / self.friction_velocity)
+            dg = dg + self.coulomb / self.friction_velocity * (1.0 - th * th)
+        idx = np.arange(nv)
+        K[..., idx, idx] = dg
+        if velocity_gain is not None and self.nu:
+            G = np.asarray(velocity_gain, dtype=float)
+            G = np.diag(np.broadcast_to(G, (self.nu,))) if G.ndim <= 1 else G
+            G = np.broadcast_to(G, (*batch, self.nu, self.nu))
+            if self._clip:
+                sat = np.abs(np.asarray(u, dtype=float)) >= self.torque_limit
+                G = np.where(np.broadcast_to(sat, (*batch, self.nu))[..., :, None], 0.0, G)
+            a = self.actuated
+            K[..., a[:, None], a[None, :]] += G
+        if not K.any():
+            return a0
+        M = mass_matrix(self.model, x[..., :nq])
+        return np.linalg.solve(M + h * K, (M @ a0[..., None]))[..., 0]
+
     def _fext(self, t, q, v):
         if self._fext_fun is not None:
             return self._fext_fun(t, q, v)
