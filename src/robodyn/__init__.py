@@ -124,7 +124,6 @@ if TYPE_CHECKING:  # what __getattr__ serves lazily, spelled out for type checke
     from robodyn.dynamics import operational_space_inertia as operational_space_inertia
     from robodyn.dynamics import passive_forces as passive_forces
     from robodyn.dynamics import potential_energy as potential_energy
-    from robodyn.dynamics import projected_newton_euler as projected_newton_euler
     from robodyn.dynamics import rnea as rnea
     from robodyn.dynamics import spring_forces as spring_forces
     from robodyn.dynamics import spring_potential as spring_potential
@@ -133,6 +132,9 @@ if TYPE_CHECKING:  # what __getattr__ serves lazily, spelled out for type checke
     )
     from robodyn.dynamics import symbolic_dynamics as symbolic_dynamics
     from robodyn.dynamics import total_energy as total_energy
+    from robodyn.dynamics.projected_newton_euler import (
+        projected_newton_euler as projected_newton_euler,
+    )
     from robodyn.kinematics import ContactAnalysis as ContactAnalysis
     from robodyn.kinematics import Kinematics as Kinematics
     from robodyn.kinematics import analytic_jacobian as analytic_jacobian
