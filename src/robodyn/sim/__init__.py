@@ -15,12 +15,13 @@ import importlib
 
 from robodyn.sim.batch import simulate_batch
 from robodyn.sim.contacts import HardContacts, Plane, SoftContact
-from robodyn.sim.controllers import JointPD
+from robodyn.sim.controllers import JointPD, StiffGainWarning, gain_stability
 from robodyn.sim.integrators import (
     RK4,
     AdaptiveRK4,
     DormandPrince,
     ExplicitEuler,
+    ImplicitFast,
     Integrator,
     ScipyIVP,
     SemiImplicitEuler,
@@ -47,6 +48,7 @@ __all__ = [
     "DormandPrince",
     "ExplicitEuler",
     "HardContacts",
+    "ImplicitFast",
     "Integrator",
     "JointPD",
     "MujocoPlant",
@@ -56,9 +58,11 @@ __all__ = [
     "SemiImplicitEuler",
     "Sensor",
     "SoftContact",
+    "StiffGainWarning",
     "System",
     "Trajectory",
     "difference_state",
+    "gain_stability",
     "get_integrator",
     "integrate_state",
     "is_manifold",
