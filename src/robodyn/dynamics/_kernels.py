@@ -162,13 +162,14 @@ def world_at_rest(mf, ws):
 
 
 @njit(**OPTS)
-def joint_pass(mi, mf, ws, q, v):
+def joint_pass(d, q, v):
     """X_λi, S_i, v_i, S q̇, and c = c_J + v_i × S_i q̇ (→ W_CJ) of every body."""
+    mi, mf, ws = model_ints(d), d, d
     world_at_rest(mf, ws)
-    st = joint_transforms(mi, mf, ws, q, True, q, 0, -1)
+    st = joint_transforms(d, q, True, 0, -1)
     if st != OK:
         return st
-    st = joint_biases(mi, mf, ws, v)
+    st = joint_biases(d, v)
     if st != OK:
         return st
     for i in range(1, mi.shape[0]):
@@ -185,7 +186,7 @@ def joint_pass(mi, mf, ws, q, v):
 def rnea(d, q, v, a, tau):
     """τ = M(q) q̈ + b(q, q̇) + g(q) (+ armature q̈ + damping q̇) → tau (nv,)."""
     mi, mf, ws = model_ints(d), d, d
-    st = joint_pass(mi, mf, ws, q, v)
+    st = joint_pass(d, q, v)
     if st != OK:
         return st
     nr = mi.shape[0]
@@ -257,7 +258,7 @@ def crba(d, q, M):
     for r in range(M.shape[0]):
         for c in range(M.shape[1]):
             M[r, c] = 0.0
-    st = joint_transforms(mi, mf, ws, q, True, q, 0, -1)
+    st = joint_transforms(d, q, True, 0, -1)
     if st != OK:
         return st
     for i in range(1, nr):
@@ -316,7 +317,7 @@ def force_up_into(ws, j, i, c):
 
 
 # -- ABA -------------------------------------------------------------------------------------
-@njit(**OPTS)
+@njit(**IOPTS)
 def inertia6(mf, i, ws):
     """ws[i, W_IA:] = the 6 × 6 rigid-body inertia [[m 1, −[h]×], [[h]×, Θ_O]]."""
     o = W_IA
@@ -345,7 +346,7 @@ def inertia6(mf, i, ws):
     ws[i, o + 29] = ws[i, o + 34] = mf[i, t + 5]
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def articulated_to_parent(ws, i, par):
     """I^A_λ += Xᵀ I X, I = ws[i, W_IA:] = [[A, B], [Bᵀ, D]]: with A' = C A Cᵀ (and B', D'),
     P = [p]×: Xᵀ I X = [[A', B' − A'P], [B'ᵀ + P A', D' − B'ᵀP + P B' − P A' P]]."""
@@ -390,7 +391,7 @@ def articulated_to_parent(ws, i, par):
             ws[par, o + 6 * (3 + r) + 3 + s] += ws[i, t + 18 + 3 * r + s] + pe - bp
 
 
-@njit(**OPTS)
+@njit(**IOPTS)
 def spd_inverse(ws, i, n):
     """ws[i, W_DI:] (n × n, row stride 6, SPD) ← its inverse (Gauss-Jordan, no pivoting)."""
     o = W_DI
@@ -415,7 +416,7 @@ def spd_inverse(ws, i, n):
 def aba(d, q, v, tau, qdd):
     """q̈ = M⁻¹ (τ − b − g) (armature and damping included) → qdd (nv,)."""
     mi, mf, ws = model_ints(d), d, d
-    st = joint_pass(mi, mf, ws, q, v)
+    st = joint_pass(d, q, v)
     if st != OK:
         return st
     nr = mi.shape[0]

@@ -50,8 +50,8 @@ def world_pose(mi, ws, i):
 @njit(**OPTS)
 def forward_kinematics(d, q):
     """World poses of every body → ws[:, W_RW], ws[:, W_PW] (row 0: the world)."""
-    mi, mf, ws = model_ints(d), d, d
-    st = joint_transforms(mi, mf, ws, q, False, q, 0, -1)
+    mi, ws = model_ints(d), d
+    st = joint_transforms(d, q, False, 0, -1)
     if st != OK:
         return st
     for i in range(1, mi.shape[0]):
@@ -59,11 +59,12 @@ def forward_kinematics(d, q):
     return OK
 
 
-@njit(**OPTS)
-def chain_poses(mi, mf, ws, fs, q, want_s):
-    """X_λi, world poses (and S_i if ``want_s``) of the bodies on a frame's chain."""
+@njit(**IOPTS)
+def chain_poses(mi, ws, fs, fo, q, want_s):
+    """X_λi, world poses (and S_i if ``want_s``) of the bodies on a frame's chain (its spec
+    fs at flat offset fo of the model array ws)."""
     n = int(fs[FS_N])
-    st = joint_transforms(mi, mf, ws, q, want_s, fs, FS_CHAIN, n)
+    st = joint_transforms(ws, q, want_s, fo + FS_CHAIN, n)
     if st != OK:
         return st
     for k in range(n):
@@ -74,8 +75,8 @@ def chain_poses(mi, mf, ws, fs, q, want_s):
 @njit(**OPTS)
 def frame_pose(d, fo, q, out):
     """world_T_frame (4 × 4) → out: T_IB T_BF along the frame's chain only."""
-    mi, fs, mf, ws = model_ints(d), frame_at(d, fo), d, d
-    st = chain_poses(mi, mf, ws, fs, q, False)
+    mi, fs, ws = model_ints(d), frame_at(d, fo), d
+    st = chain_poses(mi, ws, fs, fo, q, False)
     if st != OK:
         return st
     b = int(fs[FS_ROW])
@@ -92,8 +93,8 @@ def frame_pose(d, fo, q, out):
 @njit(**OPTS)
 def frame_jacobian(d, fo, q, J):
     """J = [J_P; J_R] (6 × nv), world-aligned, of the frame origin → J (zeros elsewhere)."""
-    mi, fs, mf, ws = model_ints(d), frame_at(d, fo), d, d
-    st = chain_poses(mi, mf, ws, fs, q, True)
+    mi, fs, ws = model_ints(d), frame_at(d, fo), d
+    st = chain_poses(mi, ws, fs, fo, q, True)
     if st != OK:
         return st
     b = int(fs[FS_ROW])

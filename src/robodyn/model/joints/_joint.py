@@ -295,23 +295,27 @@ def st_mul(mi, ws, i, fc, tau):
 
 
 @njit(**OPTS)
-def joint_transforms(mi, mf, ws, q, want_s, rows, r0, n):
-    """``jcalc`` of every body (n < 0) or of the n rows int(rows[r0 + k]) (a frame's chain):
-    the one place the kernels compute joint quantities (``jcalc`` is inlined here only)."""
+def joint_transforms(d, q, want_s, r0, n):
+    """``jcalc`` of every body (n < 0) or of the n rows int(d.flat[r0 + k]) (a frame's chain),
+    d the model array: the one place the kernels compute joint quantities (``jcalc`` is
+    inlined here only). A plain call that takes two arrays (each costs reference counting)."""
+    mi = model_ints(d)
+    fl = d.reshape(d.size)
     m = mi.shape[0] - 1 if n < 0 else n
     for k in range(m):
-        i = k + 1 if n < 0 else int(rows[r0 + k])
-        st = jcalc(mi, mf, i, q, ws, want_s)
+        i = k + 1 if n < 0 else int(fl[r0 + k])
+        st = jcalc(mi, d, i, q, d, want_s)
         if st != OK:
             return st
     return OK
 
 
 @njit(**OPTS)
-def joint_biases(mi, mf, ws, v):
-    """``jbias`` (c_J) of every body; S must be in ws (``joint_transforms`` with want_s)."""
+def joint_biases(d, v):
+    """``jbias`` (c_J) of every body; S must be in d (``joint_transforms`` with want_s)."""
+    mi = model_ints(d)
     for i in range(1, mi.shape[0]):
-        st = jbias(mi, mf, i, v, ws)
+        st = jbias(mi, d, i, v, d)
         if st != OK:
             return st
     return OK
