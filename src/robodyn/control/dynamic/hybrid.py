@@ -36,6 +36,7 @@ True
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -89,8 +90,8 @@ class HybridForceMotionControl:
     ``force_command`` (world) and ``wdot_des``.
     """
 
-    def __init__(self, model: Model, frame: str | int, T_des: ArrayLike, F_des: ArrayLike,
-                 S_M: ArrayLike, kp: ArrayLike = 50.0, kd: ArrayLike = 14.0, *,
+    def __init__(self, model: Model, frame: str | int,
+                 T_des: ArrayLike | Callable[[float], Any], F_des: ArrayLike, S_M: ArrayLike, kp: ArrayLike = 50.0, kd: ArrayLike = 14.0, *,
                  contact_rotation: ArrayLike | None = None, force_gain: float = 0.0,
                  force_sensor: Callable[..., ArrayLike] | None = None,
                  damping: float = 0.0, model_estimate: Model | None = None,

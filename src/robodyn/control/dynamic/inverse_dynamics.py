@@ -24,6 +24,8 @@ True
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from robodyn._typing import ArrayLike, FloatArray
@@ -61,7 +63,8 @@ class JointInverseDynamics:
     studies). Publishes ``signals["q_error"]``.
     """
 
-    def __init__(self, model: Model, kp: ArrayLike, kd: ArrayLike, q_des: ArrayLike,
+    def __init__(self, model: Model, kp: ArrayLike, kd: ArrayLike,
+                 q_des: ArrayLike | Callable[[float], tuple[ArrayLike, ArrayLike, ArrayLike]],
                  v_des: ArrayLike | None = None, a_des: ArrayLike | None = None, *,
                  model_estimate: Model | None = None,
                  rate: float | None = None) -> None:
