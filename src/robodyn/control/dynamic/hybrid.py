@@ -91,7 +91,8 @@ class HybridForceMotionControl:
     """
 
     def __init__(self, model: Model, frame: str | int,
-                 T_des: ArrayLike | Callable[[float], Any], F_des: ArrayLike, S_M: ArrayLike, kp: ArrayLike = 50.0, kd: ArrayLike = 14.0, *,
+                 T_des: ArrayLike | Callable[[float], Any], F_des: ArrayLike, S_M: ArrayLike,
+                 kp: ArrayLike = 50.0, kd: ArrayLike = 14.0, *,
                  contact_rotation: ArrayLike | None = None, force_gain: float = 0.0,
                  force_sensor: Callable[..., ArrayLike] | None = None,
                  damping: float = 0.0, model_estimate: Model | None = None,
