@@ -49,9 +49,11 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from robodyn._typing import ArrayLike
 from robodyn.errors import InputError, SimulationError
 from robodyn.sim.system import System, is_manifold
 
@@ -439,7 +441,7 @@ _NAMES = {
 
 
 def get_integrator(spec: str | Integrator = "rk4", system: System | None = None,
-                   **options) -> Integrator:
+                   **options: Any) -> Integrator:
     """An :class:`Integrator` from a name (or the instance itself).
 
     Names: "euler", "semi-implicit", "rk4", "implicitfast", "dopri5", "rk4-adaptive", "adaptive"
@@ -476,8 +478,9 @@ def bind_bounded(integ: Integrator, system: System, bound: float) -> Stepper:
     return integ.bind(system)
 
 
-def step(system: System, t: float, x, u, h: float, integrator: str | Integrator = "rk4",
-         **options) -> np.ndarray:
+def step(system: System, t: float, x: ArrayLike, u: ArrayLike, h: float,
+         integrator: str | Integrator = "rk4",
+         **options: Any) -> np.ndarray:
     """One step x(t) → x(t + h) with u held: a convenience around :func:`get_integrator`.
 
     >>> import numpy as np

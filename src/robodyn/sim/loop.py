@@ -29,14 +29,19 @@ import sys
 import time
 from collections import deque
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from robodyn._checks import to_float
+from robodyn._typing import ArrayLike, FloatArray, Seed
 from robodyn.errors import InputError, RobodynError, ShapeError, SimulationError
 from robodyn.sim.integrators import Integrator, bind_bounded, get_integrator
 from robodyn.sim.system import System, is_manifold, tangent_size
 from robodyn.sim.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from robodyn.sim.system import Controller
 
 __all__ = ["Sensor", "simulate"]
 
@@ -62,8 +67,9 @@ class Sensor:
     array([1.])
     """
 
-    def __init__(self, noise_std=0.0, delay: float = 0.0,
-                 measure: Callable[[np.ndarray], np.ndarray] | None = None, rng=None):
+    def __init__(self, noise_std: ArrayLike = 0.0, delay: float = 0.0,
+                 measure: Callable[[np.ndarray], np.ndarray] | None = None,
+                 rng: Seed | None = None) -> None:
         self.noise_std = np.asarray(noise_std, dtype=float)
         if (self.noise_std < 0).any():
             raise InputError(f"noise_std must be non-negative, got {noise_std!r}")
@@ -169,8 +175,9 @@ class _Signals:
         return out
 
 
-def simulate(system: System, x0, t_final: float, dt: float, controller=None,
-             integrator: str | Integrator = "rk4", *, t0: float = 0.0, u=None,
+def simulate(system: System, x0: ArrayLike, t_final: float, dt: float,
+             controller: Controller | Callable[[float, FloatArray], ArrayLike] | None = None,
+             integrator: str | Integrator = "rk4", *, t0: float = 0.0, u: ArrayLike | None = None,
              sensor: Sensor | None = None, log_every: int = 1, progress: bool | None = None,
              divergence_bound: float = 1e8, integrator_options: dict | None = None,
              engine: str = "auto") -> Trajectory:

@@ -32,6 +32,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numba import njit
 
+from robodyn._typing import ArrayLike
 from robodyn.dynamics.articulated_body import aba
 from robodyn.dynamics.composite_rigid_body import mass_matrix
 from robodyn.dynamics.constrained import constrained_forward_dynamics, impact_map
@@ -115,11 +116,12 @@ class RobotSystem:
     """
 
     def __init__(self, model: Model, *, actuated: Sequence[str] | None = None,
-                 torque_limit=None, damping: bool = True, coulomb=0.0,
+                 torque_limit: bool | ArrayLike | None = None, damping: bool = True,
+                 coulomb: ArrayLike = 0.0,
                  friction_velocity: float = 1e-2,
                  external_wrench: Callable | np.ndarray | None = None,
                  contacts: Sequence[SoftContact] = (),
-                 hard_contacts: HardContacts | None = None):
+                 hard_contacts: HardContacts | None = None) -> None:
         self.model = model
         nq, nv = model.nq, model.nv
         self.nq, self.nv = nq, nv
@@ -218,7 +220,7 @@ class RobotSystem:
         _minus_kernel(A, B, self.nq, self._sq, self._sv, self._fq, self._fv, out)
         return out.reshape(*shape, self.ndx)
 
-    def state(self, q, v=None) -> np.ndarray:
+    def state(self, q: ArrayLike, v: ArrayLike | None = None) -> np.ndarray:
         """x = (q, v) (v = 0 by default).
 
         >>> import robodyn as rd
@@ -251,7 +253,7 @@ class RobotSystem:
             tau += c.generalized_force(self.model, q, v)
         return tau
 
-    def input_signals(self, u) -> dict:
+    def input_signals(self, u: ArrayLike) -> dict:
         """{"tau_applied": clip(u, ±τ_max)} (..., nu): the torques the actuators apply for the
         command u (the simulation logs it next to ``u``, the command)."""
         u = np.asarray(u, dtype=float)
@@ -259,7 +261,7 @@ class RobotSystem:
                 if self._clip else u.copy()}
 
     def implicit_acceleration(self, t: float, x: np.ndarray, u: np.ndarray, h: float,
-                              velocity_gain=None) -> np.ndarray:
+                              velocity_gain: ArrayLike | None = None) -> np.ndarray:
         """u̇ (..., nv) of (M + h K) u̇ = M f_u̇(t, x, u), K = Sᵀ K_v S + D + ∂τ_friction/∂v.
 
         The velocity-dependent forces taken at v + h u̇ (``integrator="implicitfast"``):
