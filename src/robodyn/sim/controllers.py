@@ -16,11 +16,20 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError
 from robodyn.model.joint import JointType
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from robodyn.sim.integrators import Integrator
+    from robodyn.sim.robot import RobotSystem
+    from robodyn.sim.system import Controller
 
 __all__ = ["JointPD", "StiffGainWarning", "gain_stability", "joint_gains", "warn_unstable_gains"]
 
@@ -36,8 +45,9 @@ class JointPD:
 
     batched = True
 
-    def __init__(self, system, kp, kd, q_des=None, v_des=None,
-                 gravity_compensation: bool = False, rate: float | None = None):
+    def __init__(self, system: RobotSystem, kp: ArrayLike, kd: ArrayLike,
+                 q_des: ArrayLike | None = None, v_des: ArrayLike | None = None,
+                 gravity_compensation: bool = False, rate: float | None = None) -> None:
         model = system.model
         self.system = system
         act = np.asarray(system.actuated)
@@ -169,7 +179,10 @@ def _radius(integ, m, d, kp, kd, h, n):
     return np.abs(np.linalg.eigvals(Phi)).max(axis=-1)
 
 
-def gain_stability(system, controller, dt: float, integrator="rk4", x0=None) -> list[dict]:
+def gain_stability(system: RobotSystem,
+                   controller: Controller | Callable[[float, FloatArray], ArrayLike], dt: float,
+                   integrator: str | Integrator = "rk4",
+                   x0: ArrayLike | None = None) -> list[dict]:
     """The joints whose joint-space gains the integrator cannot hold at step dt.
 
     Per actuated joint i, the linear model M_ii q̈ = u − d_i q̇ (M_ii at x0's q, d_i the
