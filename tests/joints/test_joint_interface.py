@@ -121,8 +121,8 @@ def test_unknown_kind_raises_in_every_kernel():
     for st in (J.joint_neutral(77, q.copy(), 0),
                J.joint_integrate(77, q, 0, v, 0, 1.0, q.copy()),
                J.joint_difference(77, q, q, 0, 0, v.copy()),
-               J.jcalc(core.mi, core.d, 2, q, core.d, True),
-               J.jbias(core.mi, core.d, 2, v, core.d)):
+               J.jcalc(core.d, core.d, 2, q, core.d, True),
+               J.jbias(core.d, core.d, 2, v, core.d)):
         assert st == layout.BAD_KIND
     tree.__dict__["_packed"] = (core.mi, core.mf)
     for f in (lambda: neutral(tree), lambda: integrate(tree, q, v),

@@ -21,7 +21,7 @@ __all__ = ["JointCore", "entry_points"]
 _F2 = types.float64[:, ::1]  # the model array d
 _F1, _A1, _A2 = types.float64[::1], types.Array(types.float64, 1, "A"), \
     types.Array(types.float64, 2, "A")
-_I = types.int64  # a frame spec's offset in d
+_I = types.int64  # a frame's row in d
 SIGNATURES = {
     "frame_pose": (K.frame_pose, (_F2, _I, _A1, _A2)),
     "frame_jacobian": (K.frame_jacobian, (_F2, _I, _A1, _A2)),
@@ -76,7 +76,7 @@ class JointCore:
         self._repack()
 
     def spec(self, frame) -> int:
-        """The flat offset of the frame's spec in d (what the frame kernels take)."""
+        """The frame's row in d (what the frame kernels take)."""
         s = self._fs.get(frame)
         if s is None:
             s = self._fs[frame] = self._fo[self.tree.frame_index(frame)]

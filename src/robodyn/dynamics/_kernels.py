@@ -26,11 +26,12 @@ from robodyn.model.joints._joint import (
     OPTS,
     joint_biases,
     joint_transforms,
-    model_ints,
     s_mul,
     st_mul,
 )
 from robodyn.model.joints.layout import (
+    D_I,
+    D_NR,
     F_ARM,
     F_DAMP,
     F_GRAVITY,
@@ -164,16 +165,16 @@ def world_at_rest(mf, ws):
 @njit(**OPTS)
 def joint_pass(d, q, v):
     """X_λi, S_i, v_i, S q̇, and c = c_J + v_i × S_i q̇ (→ W_CJ) of every body."""
-    mi, mf, ws = model_ints(d), d, d
+    mi, mf, ws = d, d, d
     world_at_rest(mf, ws)
-    st = joint_transforms(d, q, True, 0, -1)
+    st = joint_transforms(d, q, True, -1)
     if st != OK:
         return st
     st = joint_biases(d, v)
     if st != OK:
         return st
-    for i in range(1, mi.shape[0]):
-        motion_in(ws, i, mi[i, I_PARENT], W_V, W_V)
+    for i in range(1, int(mi[0, D_NR])):
+        motion_in(ws, i, int(mi[i, D_I + I_PARENT]), W_V, W_V)
         s_mul(mi, ws, i, v, ws, W_VJ)
         for k in range(6):
             ws[i, W_V + k] += ws[i, W_VJ + k]
@@ -185,13 +186,13 @@ def joint_pass(d, q, v):
 @njit(**OPTS)
 def rnea(d, q, v, a, tau):
     """τ = M(q) q̈ + b(q, q̇) + g(q) (+ armature q̈ + damping q̇) → tau (nv,)."""
-    mi, mf, ws = model_ints(d), d, d
+    mi, mf, ws = d, d, d
     st = joint_pass(d, q, v)
     if st != OK:
         return st
-    nr = mi.shape[0]
+    nr = int(mi[0, D_NR])
     for i in range(1, nr):
-        motion_in(ws, i, mi[i, I_PARENT], W_A, W_A)
+        motion_in(ws, i, int(mi[i, D_I + I_PARENT]), W_A, W_A)
         s_mul(mi, ws, i, a, ws, W_TMP)
         for k in range(6):
             ws[i, W_A + k] += ws[i, W_TMP + k] + ws[i, W_CJ + k]
@@ -200,10 +201,10 @@ def rnea(d, q, v, a, tau):
         cross_force_add(ws, i, W_V, W_TMP, W_F)
     for i in range(nr - 1, 0, -1):
         st_mul(mi, ws, i, W_F, tau)
-        iv = mi[i, I_IV]
-        for k in range(mi[i, I_NV]):
+        iv = int(mi[i, D_I + I_IV])
+        for k in range(int(mi[i, D_I + I_NV])):
             tau[iv + k] += mf[i, F_ARM + k] * a[iv + k] + mf[i, F_DAMP + k] * v[iv + k]
-        par = mi[i, I_PARENT]
+        par = int(mi[i, D_I + I_PARENT])
         if par > 0:
             force_out(ws, i, W_F, ws, par, W_F)
     return OK
@@ -253,23 +254,23 @@ def composite_to_parent(ws, i, par):
 @njit(**OPTS)
 def crba(d, q, M):
     """M(q) (nv × nv), armature on the diagonal → M."""
-    mi, mf, ws = model_ints(d), d, d
-    nr = mi.shape[0]
+    mi, mf, ws = d, d, d
+    nr = int(mi[0, D_NR])
     for r in range(M.shape[0]):
         for c in range(M.shape[1]):
             M[r, c] = 0.0
-    st = joint_transforms(d, q, True, 0, -1)
+    st = joint_transforms(d, q, True, -1)
     if st != OK:
         return st
     for i in range(1, nr):
         for k in range(10):
             ws[i, W_IA + k] = mf[i, F_MASS + k]
     for i in range(nr - 1, 0, -1):
-        par = mi[i, I_PARENT]
+        par = int(mi[i, D_I + I_PARENT])
         if par > 0:
             composite_to_parent(ws, i, par)
     for i in range(nr - 1, 0, -1):
-        iv, nv = mi[i, I_IV], mi[i, I_NV]
+        iv, nv = int(mi[i, D_I + I_IV]), int(mi[i, D_I + I_NV])
         for k in range(nv):  # F_k = I^c_i S_k, M_ii = S_iᵀ F
             inertia_mul(ws, i, W_IA, ws, i, W_S + 6 * k, W_U + 6 * k)
             for l in range(nv):
@@ -279,20 +280,20 @@ def crba(d, q, M):
                 M[iv + l, iv + k] = s
             M[iv + k, iv + k] += mf[i, F_ARM + k]
         j = i
-        par = mi[j, I_PARENT]
+        par = int(mi[j, D_I + I_PARENT])
         while par > 0:
             for k in range(nv):  # F in j's frame → F in the parent's frame
                 force_up_into(ws, j, i, W_U + 6 * k)
             j = par
-            jv = mi[j, I_IV]
+            jv = int(mi[j, D_I + I_IV])
             for k in range(nv):
-                for l in range(mi[j, I_NV]):
+                for l in range(int(mi[j, D_I + I_NV])):
                     s = 0.0
                     for c in range(6):
                         s += ws[j, W_S + 6 * l + c] * ws[i, W_U + 6 * k + c]
                     M[jv + l, iv + k] = s
                     M[iv + k, jv + l] = s
-            par = mi[j, I_PARENT]
+            par = int(mi[j, D_I + I_PARENT])
     return OK
 
 
@@ -415,11 +416,11 @@ def spd_inverse(ws, i, n):
 @njit(**OPTS)
 def aba(d, q, v, tau, qdd):
     """q̈ = M⁻¹ (τ − b − g) (armature and damping included) → qdd (nv,)."""
-    mi, mf, ws = model_ints(d), d, d
+    mi, mf, ws = d, d, d
     st = joint_pass(d, q, v)
     if st != OK:
         return st
-    nr = mi.shape[0]
+    nr = int(mi[0, D_NR])
     for i in range(1, nr):  # I^A = I_i, p^A = v ×* I v
         inertia6(mf, i, ws)
         inertia_mul(mf, i, F_MASS, ws, i, W_V, W_TMP)
@@ -427,7 +428,7 @@ def aba(d, q, v, tau, qdd):
             ws[i, W_PA + k] = 0.0
         cross_force_add(ws, i, W_V, W_TMP, W_PA)
     for i in range(nr - 1, 0, -1):
-        iv, nv = mi[i, I_IV], mi[i, I_NV]
+        iv, nv = int(mi[i, D_I + I_IV]), int(mi[i, D_I + I_NV])
         for k in range(nv):  # U_k = I^A S_k, u_k = τ_k − damping q̇_k − S_kᵀ p^A
             sk = W_S + 6 * k
             uu = tau[iv + k] - mf[i, F_DAMP + k] * v[iv + k]
@@ -448,7 +449,7 @@ def aba(d, q, v, tau, qdd):
         st = spd_inverse(ws, i, nv)
         if st != OK:
             return st
-        par = mi[i, I_PARENT]
+        par = int(mi[i, D_I + I_PARENT])
         if par > 0:
             # Ia = I^A − U D⁻¹ Uᵀ (in place); pa = p^A + Ia c + U D⁻¹ u
             for k in range(nv):
@@ -470,10 +471,10 @@ def aba(d, q, v, tau, qdd):
             articulated_to_parent(ws, i, par)
             force_out(ws, i, W_PA, ws, par, W_PA)
     for i in range(1, nr):  # a' = X a_λ + c, q̈ = D⁻¹ (u − Uᵀ a'), a = a' + S q̈
-        motion_in(ws, i, mi[i, I_PARENT], W_A, W_A)
+        motion_in(ws, i, int(mi[i, D_I + I_PARENT]), W_A, W_A)
         for k in range(6):
             ws[i, W_A + k] += ws[i, W_CJ + k]
-        iv, nv = mi[i, I_IV], mi[i, I_NV]
+        iv, nv = int(mi[i, D_I + I_IV]), int(mi[i, D_I + I_NV])
         for k in range(nv):
             x = ws[i, W_UU + k]
             for c in range(6):

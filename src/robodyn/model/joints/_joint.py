@@ -55,6 +55,7 @@ from robodyn.model.joints.layout import (
     I_IV,
     I_KIND,
     I_NV,
+    I_PARENT,
     K_FIXED,
     K_FREE,
     K_HELICAL,
@@ -68,6 +69,7 @@ from robodyn.model.joints.layout import (
     OK,
     W_C,
     W_CJ,
+    W_NEXT,
     W_P,
     W_S,
 )
@@ -76,19 +78,6 @@ from robodyn.spatial._sincos import sincos1
 OPTS = {"cache": True, "fastmath": False, "error_model": "numpy", "nogil": True}
 #: small helpers: inlined at numba's IR level (no reference counting of the arrays they index)
 IOPTS = {**OPTS, "inline": "always"}
-
-
-@njit(**IOPTS)
-def model_ints(d):
-    """mi of the model array d (``layout.model_array``): its body rows' int64 records."""
-    di = d.view(np.int64)
-    return di[:di[0, D_NR], D_I:]
-
-
-@njit(**IOPTS)
-def frame_at(d, fo):
-    """The frame spec stored at flat offset ``fo`` of the model array d."""
-    return d.reshape(d.size)[fo:]
 
 
 @njit(**OPTS)
@@ -125,8 +114,8 @@ def _set_s(ws, i, k, l0, l1, l2, a0, a1, a2):
 @njit(**IOPTS)
 def jcalc(mi, mf, i, q, ws, want_s):
     """X_λi(q) → ws[i, W_C:W_P+3] and, if ``want_s``, S_i → ws[i, W_S:]; returns a status."""
-    kind = mi[i, I_KIND]
-    iq = mi[i, I_IQ]
+    kind = int(mi[i, D_I + I_KIND])
+    iq = int(mi[i, D_I + I_IQ])
     c00 = c11 = c22 = 1.0
     c01 = c02 = c10 = c12 = c20 = c21 = 0.0
     r0 = r1 = r2 = 0.0
@@ -225,11 +214,11 @@ def jcalc(mi, mf, i, q, ws, want_s):
 @njit(**IOPTS)
 def jbias(mi, mf, i, v, ws):
     """c_J = S̊_i q̇_i → ws[i, W_CJ:W_CJ+6] (S_i must be in ws); returns a status."""
-    kind = mi[i, I_KIND]
+    kind = int(mi[i, D_I + I_KIND])
     for k in range(6):
         ws[i, W_CJ + k] = 0.0
     if kind == K_FREE or kind == K_PLANAR:
-        iv = mi[i, I_IV]
+        iv = int(mi[i, D_I + I_IV])
         l0 = l1 = l2 = 0.0
         for k in range(3):  # v_J,lin = S_lin u_lin
             o = W_S + 6 * k
@@ -245,7 +234,7 @@ def jbias(mi, mf, i, v, ws):
         ws[i, W_CJ + 1] = -(w2 * l0 - w0 * l2)
         ws[i, W_CJ + 2] = -(w0 * l1 - w1 * l0)
     elif kind == K_UNIVERSAL:
-        iv = mi[i, I_IV]
+        iv = int(mi[i, D_I + I_IV])
         t = v[iv] * v[iv + 1]
         s0, s1, s2 = ws[i, W_S + 3], ws[i, W_S + 4], ws[i, W_S + 5]
         b0, b1, b2 = mf[i, F_AX2], mf[i, F_AX2 + 1], mf[i, F_AX2 + 2]
@@ -263,9 +252,9 @@ def jbias(mi, mf, i, v, ws):
 @njit(**IOPTS)
 def s_mul(mi, ws, i, v, out, oc):
     """S_i q̇_i → out[i, oc:oc+6] (joint-agnostic: the stored columns of S)."""
-    iv = mi[i, I_IV]
+    iv = int(mi[i, D_I + I_IV])
     x0 = x1 = x2 = x3 = x4 = x5 = 0.0
-    for k in range(mi[i, I_NV]):
+    for k in range(int(mi[i, D_I + I_NV])):
         o = W_S + 6 * k
         u = v[iv + k]
         x0 += ws[i, o] * u
@@ -285,8 +274,8 @@ def s_mul(mi, ws, i, v, out, oc):
 @njit(**IOPTS)
 def st_mul(mi, ws, i, fc, tau):
     """S_iᵀ f → tau[iv_i:iv_i+nv_i] with f = ws[i, fc:fc+6]."""
-    iv = mi[i, I_IV]
-    for k in range(mi[i, I_NV]):
+    iv = int(mi[i, D_I + I_IV])
+    for k in range(int(mi[i, D_I + I_NV])):
         o = W_S + 6 * k
         s = 0.0
         for c in range(6):
@@ -295,27 +284,38 @@ def st_mul(mi, ws, i, fc, tau):
 
 
 @njit(**OPTS)
-def joint_transforms(d, q, want_s, r0, n):
-    """``jcalc`` of every body (n < 0) or of the n rows int(d.flat[r0 + k]) (a frame's chain),
-    d the model array: the one place the kernels compute joint quantities (``jcalc`` is
+def joint_transforms(d, q, want_s, b):
+    """``jcalc`` of every body (b < 0) or of the chain of body row b (b = 0: none), root
+    first, linked through ``W_NEXT`` (d[0, W_NEXT]: the chain's first row, 0 ends it), d
+    the model array: the one place the kernels compute joint quantities (``jcalc`` is
     inlined here only). A plain call that takes two arrays (each costs reference counting)."""
-    mi = model_ints(d)
-    fl = d.reshape(d.size)
-    m = mi.shape[0] - 1 if n < 0 else n
-    for k in range(m):
-        i = k + 1 if n < 0 else int(fl[r0 + k])
-        st = jcalc(mi, d, i, q, d, want_s)
+    if b < 0:
+        for i in range(1, int(d[0, D_NR])):
+            st = jcalc(d, d, i, q, d, want_s)
+            if st != OK:
+                return st
+        return OK
+    nxt = 0
+    i = b
+    while i > 0:
+        d[i, W_NEXT] = nxt
+        nxt = i
+        i = int(d[i, D_I + I_PARENT])
+    d[0, W_NEXT] = nxt
+    i = nxt
+    while i > 0:
+        st = jcalc(d, d, i, q, d, want_s)
         if st != OK:
             return st
+        i = int(d[i, W_NEXT])
     return OK
 
 
 @njit(**OPTS)
 def joint_biases(d, v):
     """``jbias`` (c_J) of every body; S must be in d (``joint_transforms`` with want_s)."""
-    mi = model_ints(d)
-    for i in range(1, mi.shape[0]):
-        st = jbias(mi, d, i, v, d)
+    for i in range(1, int(d[0, D_NR])):
+        st = jbias(d, d, i, v, d)
         if st != OK:
             return st
     return OK

@@ -98,37 +98,35 @@ W_UU = W0 + 198  # 6: u = τ − Sᵀ p_A
 W_VJ = W0 + 204  # 6: S q̇
 W_TMP = W0 + 210  # 36: scratch
 W_TMP2 = W0 + 246  # 9: scratch
-NW = W0 + 255  # the row width of a workspace
+W_NEXT = W0 + 255  # the next row of a frame's chain, root first (0 ends it; row 0: the first)
+NW = W0 + 256  # the row width of a workspace
 
 # -- the model array d: what the single-state kernels take (3 arrays for a frame pose) -------
-D_I = NW  # NI columns: bit copies of the row's mi record (read through d.view(np.int64))
-D_NR = D_I + NI  # row 0 only (as int64 bits): the number of body rows nb + 1
-ND = D_NR + 1  # the row width of d; the rows after the bodies' hold the frame specs (flat)
+D_I = NW  # NI columns: the row's mi record as floats (exact), read as int(d[i, D_I + I_*])
+D_NR = D_I + NI  # row 0 only: the number of body rows nb + 1
+ND = D_NR + 1  # the row width of d; one row per frame follows the body rows
+FS_ROW, FS_C, FS_R = 0, 1, 10  # a frame row: body row, C_BF (9, row-major), B_r_BF (3)
 
 # -- status codes ------------------------------------------------------------------------------
 OK, BAD_KIND, BAD_QUAT, NOT_PD = 0, 1, 2, 3
 
 
 def model_array(mi: np.ndarray, mf: np.ndarray, specs=()) -> tuple[np.ndarray, list[int]]:
-    """(d, offsets): the one array the single-state kernels take, (nb + 1 + k, ND) float64:
-    per body row [mf | workspace | mi (int64 bits)], the number of body rows at row 0's
-    ``D_NR``, then the frame specs one after another in the flat d (``offsets``: where
-    each starts in ``d.reshape(-1)``). Integers travel as bit copies, so one array
-    argument carries model, workspace and frames (each array costs time to unbox)."""
+    """(d, rows): the one array the single-state kernels take, (nb + 1 + nf, ND) float64:
+    per body row [mf | workspace | mi as floats], the number of body rows at row 0's
+    ``D_NR``, then one row per frame spec (its first 13 fields: ``FS_ROW``, ``FS_C``,
+    ``FS_R``; the kernels walk the chain through the parents). ``rows``: each frame's row.
+    Integers travel as floats (exact), so one array argument carries model, workspace and
+    frames without views (each array argument, and each view, costs time per call)."""
     nr = mi.shape[0]
-    n = sum(len(s) for s in specs)
-    d = np.zeros((nr + -(-n // ND), ND))
+    d = np.zeros((nr + len(specs), ND))
     d[:nr, :NF] = mf
     d[0, W_RW] = d[0, W_RW + 4] = d[0, W_RW + 8] = 1.0
-    di = d.view(np.int64)
-    di[:nr, D_I:D_I + NI] = mi
-    di[0, D_NR] = nr
-    flat, o, offsets = d.reshape(-1), nr * ND, []
-    for s in specs:
-        flat[o:o + len(s)] = s
-        offsets.append(o)
-        o += len(s)
-    return d, offsets
+    d[:nr, D_I:D_I + NI] = mi
+    d[0, D_NR] = nr
+    for k, s in enumerate(specs):
+        d[nr + k, :13] = s[:13]
+    return d, [nr + k for k in range(len(specs))]
 
 
 def workspace(nrows: int, mf: np.ndarray | None = None) -> np.ndarray:
