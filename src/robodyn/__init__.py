@@ -170,7 +170,7 @@ _LAZY_FROM = {
 _LAZY_ALL_OF = ("robodyn.kinematics", "robodyn.dynamics", "robodyn.control")
 
 
-def __getattr__(name: str) -> Any:
+def _lazy_getattr(name: str) -> Any:
     if name in _LAZY_MODULES:
         mod = importlib.import_module(_LAZY_MODULES[name])
         globals()[name] = mod
@@ -193,6 +193,10 @@ def __getattr__(name: str) -> Any:
             globals()[name] = val
             return val
     raise AttributeError(f"module 'robodyn' has no attribute {name!r}") from failed
+
+
+if not TYPE_CHECKING:  # checkers see the names imported above: a typo is an error, not Any
+    __getattr__ = _lazy_getattr
 
 
 def __dir__() -> list[str]:
