@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.errors import InputError
 from robodyn.spatial._common import ROT_TOL, rotmat_arg
 from robodyn.spatial.rotations import ELEMENTARY
@@ -97,7 +98,7 @@ def _k_canonical(proper: bool, ca, sa, cb, sb, cc, sc):
     )  # fmt: skip
 
 
-def euler_to_rotmat(angles: ArrayLike, seq: str) -> np.ndarray:
+def euler_to_rotmat(angles: ArrayLike, seq: str) -> FloatArray:
     """Rotation matrix of Euler angles, intrinsic: C = C_{s0}(a0) C_{s1}(a1) C_{s2}(a2).
 
     ``angles`` (..., 3) in rad, ``seq`` one of :data:`EULER_SEQUENCES` -> (..., 3, 3).
@@ -121,7 +122,7 @@ def euler_to_rotmat(angles: ArrayLike, seq: str) -> np.ndarray:
     return np.stack([e[i] for i in t.scatter], axis=-1).reshape((*a.shape[:-1], 3, 3))
 
 
-def rate_map(angles: np.ndarray, seq: str, body: bool) -> np.ndarray:
+def rate_map(angles: np.ndarray, seq: str, body: bool) -> FloatArray:
     """E_R of Euler angles (validated arrays): ω = E_R(a) ȧ in the world or body frame."""
     t = _SEQS[seq]
     u = _trig(angles[..., 1:] if body else angles[..., :2])
@@ -132,7 +133,7 @@ def rate_map(angles: np.ndarray, seq: str, body: bool) -> np.ndarray:
 
 def rotmat_to_euler(
     C: ArrayLike, seq: str, *, check: bool = True, tol: float = ROT_TOL
-) -> np.ndarray:
+) -> FloatArray:
     """Euler angles of a rotation matrix, the inverse of :func:`euler_to_rotmat`.
 
     Ranges: a0, a2 in [-π, π]; a1 in [-π/2, π/2] for Tait-Bryan sequences

@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.spatial._common import choice, raise_singular
 
 __all__ = [
@@ -34,7 +35,7 @@ def _mat(entries: list, batch: tuple[int, ...]) -> np.ndarray:
     return np.stack(np.broadcast_arrays(*entries), axis=-1).reshape((*batch, 3, 3))
 
 
-def position_from_params(chi: ArrayLike, parameterization: str = "cartesian") -> np.ndarray:
+def position_from_params(chi: ArrayLike, parameterization: str = "cartesian") -> FloatArray:
     """Position vector r(χ_P) of Cartesian, cylindrical or spherical parameters.
 
     (..., 3) -> (..., 3).
@@ -53,7 +54,7 @@ def position_from_params(chi: ArrayLike, parameterization: str = "cartesian") ->
     return np.stack((a * st * np.cos(c), a * st * np.sin(c), a * np.cos(b)), axis=-1)
 
 
-def params_from_position(r: ArrayLike, parameterization: str = "cartesian") -> np.ndarray:
+def params_from_position(r: ArrayLike, parameterization: str = "cartesian") -> FloatArray:
     """Parameters χ_P of a position r; angles from atan2 in (-π, π], polar angle in [0, π].
 
     On the z axis the azimuth is undefined and 0 is returned (at the origin also θ = 0).
@@ -73,7 +74,7 @@ def params_from_position(r: ArrayLike, parameterization: str = "cartesian") -> n
     return np.stack((np.hypot(rho, z), np.arctan2(rho, z), az), axis=-1)
 
 
-def position_velocity_map(chi: ArrayLike, parameterization: str = "cartesian") -> np.ndarray:
+def position_velocity_map(chi: ArrayLike, parameterization: str = "cartesian") -> FloatArray:
     """E_P(χ_P) = ∂r/∂χ_P with ṙ = E_P χ̇_P. (..., 3) -> (..., 3, 3).
 
     Cylindrical: [[cos θ, -ρ sin θ, 0], [sin θ, ρ cos θ, 0], [0, 0, 1]];
@@ -102,7 +103,7 @@ def position_velocity_map(chi: ArrayLike, parameterization: str = "cartesian") -
 
 def position_velocity_map_inverse(
     chi: ArrayLike, parameterization: str = "cartesian", *, tol: float = SINGULAR_TOL
-) -> np.ndarray:
+) -> FloatArray:
     """E_P⁻¹(χ_P) with χ̇_P = E_P⁻¹ ṙ. (..., 3) -> (..., 3, 3).
 
     Raises SingularityError where it does not exist: ρ = 0 (cylindrical), r = 0 or

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.spatial._common import (
     ROT_TOL,
     ROTVEC_MAX,
@@ -163,7 +164,7 @@ def _log(q: np.ndarray) -> np.ndarray:
     return k[..., None] * v
 
 
-def quat_identity(shape: int | tuple[int, ...] = ()) -> np.ndarray:
+def quat_identity(shape: int | tuple[int, ...] = ()) -> FloatArray:
     """Identity quaternion (1, 0, 0, 0), broadcast to ``shape + (4,)``.
 
     >>> quat_identity()
@@ -177,7 +178,7 @@ def quat_identity(shape: int | tuple[int, ...] = ()) -> np.ndarray:
     return out
 
 
-def quat_multiply(p: ArrayLike, q: ArrayLike) -> np.ndarray:
+def quat_multiply(p: ArrayLike, q: ArrayLike) -> FloatArray:
     """Hamilton product p ⊗ q = (p0 q0 - p̌·q̌, p0 q̌ + q0 p̌ + p̌ x q̌); ξ_AB ⊗ ξ_BC = ξ_AC.
 
     (..., 4), (..., 4) -> (..., 4), batch dimensions broadcast.
@@ -190,7 +191,7 @@ def quat_multiply(p: ArrayLike, q: ArrayLike) -> np.ndarray:
     return finite_result(lambda: _mul(p, q), "quat_multiply")
 
 
-def quat_conjugate(q: ArrayLike) -> np.ndarray:
+def quat_conjugate(q: ArrayLike) -> FloatArray:
     """Conjugate ξ* = (ξ0, -ξ̌); for a unit quaternion ξ_BA = ξ_AB*.
 
     >>> quat_conjugate([1.0, 2.0, 3.0, 4.0])
@@ -199,7 +200,7 @@ def quat_conjugate(q: ArrayLike) -> np.ndarray:
     return as_array(q, "q", (4,)) * _CONJ
 
 
-def quat_inverse(q: ArrayLike) -> np.ndarray:
+def quat_inverse(q: ArrayLike) -> FloatArray:
     """Inverse ξ⁻¹ = ξ* / |ξ|², so ξ ⊗ ξ⁻¹ = (1, 0, 0, 0). Zero -> NotOnManifoldError.
 
     >>> quat_inverse([0.0, 0.0, 0.0, 2.0])
@@ -209,7 +210,7 @@ def quat_inverse(q: ArrayLike) -> np.ndarray:
     return q * _CONJ / n2[..., None]
 
 
-def quat_normalize(q: ArrayLike) -> np.ndarray:
+def quat_normalize(q: ArrayLike) -> FloatArray:
     """Unit quaternion ξ / |ξ|. Zero -> NotOnManifoldError.
 
     >>> quat_normalize([0.0, 0.0, 0.0, 2.0])
@@ -219,7 +220,7 @@ def quat_normalize(q: ArrayLike) -> np.ndarray:
     return q / np.sqrt(n2)[..., None]
 
 
-def quat_left_matrix(q: ArrayLike) -> np.ndarray:
+def quat_left_matrix(q: ArrayLike) -> FloatArray:
     """Left multiplication matrix L(ξ) with ξ ⊗ η = L(ξ) η.
 
     L(ξ) = [[ξ0, -ξ̌^T], [ξ̌, ξ0 I + [ξ̌]x]]; (..., 4) -> (..., 4, 4).
@@ -234,7 +235,7 @@ def quat_left_matrix(q: ArrayLike) -> np.ndarray:
     return (q @ _LEFT).reshape((*q.shape[:-1], 4, 4))
 
 
-def quat_right_matrix(q: ArrayLike) -> np.ndarray:
+def quat_right_matrix(q: ArrayLike) -> FloatArray:
     """Right multiplication matrix R(η) with ξ ⊗ η = R(η) ξ.
 
     R(η) = [[η0, -η̌^T], [η̌, η0 I - [η̌]x]]; (..., 4) -> (..., 4, 4).
@@ -247,7 +248,7 @@ def quat_right_matrix(q: ArrayLike) -> np.ndarray:
     return (q @ _RIGHT).reshape((*q.shape[:-1], 4, 4))
 
 
-def quat_to_rotmat(q: ArrayLike) -> np.ndarray:
+def quat_to_rotmat(q: ArrayLike) -> FloatArray:
     """Rotation matrix C(ξ) = (2ξ0² - 1) I + 2ξ0 [ξ̌]x + 2 ξ̌ ξ̌^T.
 
     A non-unit ξ is normalized (its C(ξ/|ξ|) is returned); zero -> NotOnManifoldError.
@@ -262,7 +263,7 @@ def quat_to_rotmat(q: ArrayLike) -> np.ndarray:
     return _to_rotmat(q, n2)
 
 
-def rotmat_to_quat(C: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) -> np.ndarray:
+def rotmat_to_quat(C: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) -> FloatArray:
     """Unit quaternion of a rotation matrix (Shepperd's method), with ξ0 >= 0.
 
     From 4 ξ ξ^T = M(C) (its diagonal is 1 + tr C, 1 + C00 - C11 - C22, ...) the column
@@ -277,7 +278,7 @@ def rotmat_to_quat(C: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) ->
     return _from_rotmat(rotmat_arg(C, "C", check, tol))
 
 
-def quat_rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
+def quat_rotate(q: ArrayLike, v: ArrayLike) -> FloatArray:
     """Rotate v by ξ: C(ξ) v, i.e. the vector part of ξ ⊗ (0, v) ⊗ ξ*. Batch dims broadcast.
 
     >>> q = [np.cos(np.pi / 4), 0.0, 0.0, np.sin(np.pi / 4)]  # 90° about z
@@ -290,7 +291,7 @@ def quat_rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
     return (_to_rotmat(q, n2) @ v[..., None])[..., 0]
 
 
-def quat_exp(phi: ArrayLike) -> np.ndarray:
+def quat_exp(phi: ArrayLike) -> FloatArray:
     """Exponential map from a rotation vector: ξ = exp((0, ½φ)) = (cos ½θ, sin ½θ φ/θ).
 
     θ = |φ|; stable at θ -> 0. Same as :func:`rotvec_to_quat`. (..., 3) -> (..., 4).
@@ -301,7 +302,7 @@ def quat_exp(phi: ArrayLike) -> np.ndarray:
     return _exp(as_array(phi, "phi", (3,)))
 
 
-def quat_log(q: ArrayLike) -> np.ndarray:
+def quat_log(q: ArrayLike) -> FloatArray:
     """Logarithm to a rotation vector: φ = θ n with ξ = ±(cos ½θ, sin ½θ n), θ in [0, π].
 
     The sign of ξ is chosen so that ξ0 >= 0 (the shorter of the two equal rotations);
@@ -314,7 +315,7 @@ def quat_log(q: ArrayLike) -> np.ndarray:
     return _log(q)
 
 
-def slerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> np.ndarray:
+def slerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> FloatArray:
     """Spherical linear interpolation along the shorter arc: ξ0 ⊗ exp(t log(ξ0* ⊗ ξ1)).
 
     ``q0``, ``q1`` (..., 4) (normalized here), ``t`` (...) broadcasting against their

@@ -6,6 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.spatial._common import ROT_TOL, rotation_deviation
 
 __all__ = ["is_rotation_matrix", "rotx", "roty", "rotz"]
@@ -34,7 +35,7 @@ def _rot(a: ArrayLike, axis: int) -> np.ndarray:
     return out.reshape((*a.shape, 3, 3))
 
 
-def rotx(a: ArrayLike) -> np.ndarray:
+def rotx(a: ArrayLike) -> FloatArray:
     """Elementary rotation about x: C_x(a) = [[1, 0, 0], [0, cos a, -sin a], [0, sin a, cos a]].
 
     ``a`` scalar or array of angles (rad), shape (...) -> (..., 3, 3).
@@ -47,7 +48,7 @@ def rotx(a: ArrayLike) -> np.ndarray:
     return _rot(a, 0)
 
 
-def roty(a: ArrayLike) -> np.ndarray:
+def roty(a: ArrayLike) -> FloatArray:
     """Elementary rotation about y: C_y(a) = [[cos a, 0, sin a], [0, 1, 0], [-sin a, 0, cos a]].
 
     >>> roty([0.0, np.pi]).shape
@@ -56,7 +57,7 @@ def roty(a: ArrayLike) -> np.ndarray:
     return _rot(a, 1)
 
 
-def rotz(a: ArrayLike) -> np.ndarray:
+def rotz(a: ArrayLike) -> FloatArray:
     """Elementary rotation about z: C_z(a) = [[cos a, -sin a, 0], [sin a, cos a, 0], [0, 0, 1]].
 
     >>> (rotz(np.pi / 2) @ [1.0, 0.0, 0.0]).round(12) + 0.0

@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.errors import NotOnManifoldError
 from robodyn.spatial._common import (
     _I3_FLAT,
@@ -36,7 +37,7 @@ __all__ = [
 _SERIES = 0.05  # below this angle the Jacobian coefficients use their Taylor series
 
 
-def rotvec_to_rotmat(phi: ArrayLike) -> np.ndarray:
+def rotvec_to_rotmat(phi: ArrayLike) -> FloatArray:
     """Rotation matrix of a rotation vector: C = exp([φ]x) = I + sin θ [n]x + (1 - cos θ)[n]x².
 
     θ = |φ|, n = φ/θ; stable at θ -> 0. (..., 3) -> (..., 3, 3).
@@ -48,7 +49,7 @@ def rotvec_to_rotmat(phi: ArrayLike) -> np.ndarray:
     return _to_rotmat(_exp(as_array(phi, "phi", (3,))))
 
 
-def rotmat_to_rotvec(C: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) -> np.ndarray:
+def rotmat_to_rotvec(C: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) -> FloatArray:
     """Rotation vector φ = θ n of C, θ in [0, π] (the log map of SO(3)).
 
     Computed as 2 atan2(|ξ̌|, ξ0) ξ̌/|ξ̌| from the Shepperd quaternion, so it is accurate
@@ -63,7 +64,7 @@ def rotmat_to_rotvec(C: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) 
     return _log(_from_rotmat(rotmat_arg(C, "C", check, tol)))
 
 
-def angle_axis_to_rotmat(angle: ArrayLike, axis: ArrayLike) -> np.ndarray:
+def angle_axis_to_rotmat(angle: ArrayLike, axis: ArrayLike) -> FloatArray:
     """Rotation matrix of an angle θ about an axis n: C = I + sin θ [n]x + (1 - cos θ)[n]x².
 
     ``angle`` (...), ``axis`` (..., 3), normalized here (zero -> NotOnManifoldError);
@@ -103,7 +104,7 @@ def rotmat_to_angle_axis(
     return theta, n
 
 
-def rotvec_to_quat(phi: ArrayLike) -> np.ndarray:
+def rotvec_to_quat(phi: ArrayLike) -> FloatArray:
     """Unit quaternion of a rotation vector: ξ = (cos ½θ, sin ½θ n) (same as quat_exp).
 
     >>> rotvec_to_quat([np.pi, 0.0, 0.0]).round(12) + 0.0
@@ -112,7 +113,7 @@ def rotvec_to_quat(phi: ArrayLike) -> np.ndarray:
     return _exp(as_array(phi, "phi", (3,)))
 
 
-def quat_to_rotvec(q: ArrayLike) -> np.ndarray:
+def quat_to_rotvec(q: ArrayLike) -> FloatArray:
     """Rotation vector φ = θ n of a quaternion, θ in [0, π] (same as quat_log).
 
     >>> quat_to_rotvec([0.0, 0.0, 1.0, 0.0]).round(12)
@@ -124,7 +125,7 @@ def quat_to_rotvec(q: ArrayLike) -> np.ndarray:
 
 def rotation_error(
     C_desired: ArrayLike, C: ArrayLike, *, check: bool = True, tol: float = ROT_TOL
-) -> np.ndarray:
+) -> FloatArray:
     """Rotation error Δφ: the rotation vector of C(Δφ) = C* C^T (world frame).
 
     As in the course, Δφ is not φ* - φ; with C = C_IE and C* = C_IE* it is the
@@ -170,7 +171,7 @@ def _coefficients(phi: np.ndarray, inverse: bool) -> tuple[np.ndarray, np.ndarra
     return th2, np.full_like(th, -0.5), c
 
 
-def so3_jacobian(phi: np.ndarray, *, body: bool = False, inverse: bool = False) -> np.ndarray:
+def so3_jacobian(phi: np.ndarray, *, body: bool = False, inverse: bool = False) -> FloatArray:
     """J_l(φ) = I + aΦ + bΦ² (world, ω = J_l φ̇), J_r(φ) = J_l(-φ) (body), or their inverses.
 
     a = (1 - cos θ)/θ², b = (θ - sin θ)/θ³; J_l⁻¹ = I - ½Φ + cΦ², c = (1 - ½θ cot ½θ)/θ².

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.errors import NotOnManifoldError, ShapeError
 from robodyn.spatial._common import ROT_TOL, SKEW_MAP, finite_result, rotmat_arg, same_batch
 from robodyn.spatial.quaternion import _exp, _from_rotmat, _log, _to_rotmat
@@ -48,7 +49,7 @@ def _build(C: np.ndarray, r: np.ndarray) -> np.ndarray:
     return T
 
 
-def homogeneous(C: ArrayLike, r: ArrayLike) -> np.ndarray:
+def homogeneous(C: ArrayLike, r: ArrayLike) -> FloatArray:
     """T_AB = [[C_AB, A_r_AB], [0, 1]], so that (A_r_AP, 1) = T_AB (B_r_BP, 1).
 
     ``C`` (..., 3, 3) (not checked for orthonormality), ``r`` (..., 3); batch dims broadcast.
@@ -62,7 +63,7 @@ def homogeneous(C: ArrayLike, r: ArrayLike) -> np.ndarray:
     return _build(as_array(C, "C", (3, 3)), as_array(r, "r", (3,)))
 
 
-def transform_compose(T1: ArrayLike, T2: ArrayLike) -> np.ndarray:
+def transform_compose(T1: ArrayLike, T2: ArrayLike) -> FloatArray:
     """T_AC = T_AB T_BC (the same as ``T1 @ T2``), batch dims broadcast.
 
     >>> T = homogeneous(np.eye(3), [1.0, 0.0, 0.0])
@@ -74,7 +75,7 @@ def transform_compose(T1: ArrayLike, T2: ArrayLike) -> np.ndarray:
     return finite_result(lambda: T1 @ T2, "transform_compose")
 
 
-def transform_inverse(T: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) -> np.ndarray:
+def transform_inverse(T: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) -> FloatArray:
     """T_BA = T_AB⁻¹ = [[C^T, -C^T r], [0, 1]].
 
     ``check``: NotOnManifoldError if the rotation block is not in SO(3) within ``tol`` or
@@ -95,7 +96,7 @@ def transform_inverse(T: ArrayLike, *, check: bool = True, tol: float = ROT_TOL)
     return _build(Ct, -(Ct @ T[..., :3, 3:4])[..., 0])
 
 
-def transform_point(T: ArrayLike, p: ArrayLike) -> np.ndarray:
+def transform_point(T: ArrayLike, p: ArrayLike) -> FloatArray:
     """A_r_AP = C_AB B_r_BP + A_r_AB for points p (..., 3); batch dims broadcast.
 
     >>> from robodyn.spatial import rotz
@@ -110,7 +111,7 @@ def transform_point(T: ArrayLike, p: ArrayLike) -> np.ndarray:
                          "transform_point")
 
 
-def adjoint(T: ArrayLike) -> np.ndarray:
+def adjoint(T: ArrayLike) -> FloatArray:
     """Adjoint Ad_T = [[C, [r]x C], [0, C]] (6 x 6) for twists ordered (v, ω).
 
     Maps a twist in B to the same motion in A: V_A = Ad_{T_AB} V_B, and
@@ -129,7 +130,7 @@ def adjoint(T: ArrayLike) -> np.ndarray:
     return out
 
 
-def twist_to_matrix(V: ArrayLike) -> np.ndarray:
+def twist_to_matrix(V: ArrayLike) -> FloatArray:
     """[V] = [[[ω]x, v], [0, 0]] in se(3) for V = (v, ω). (..., 6) -> (..., 4, 4).
 
     >>> twist_to_matrix([1.0, 2.0, 3.0, 0.0, 0.0, 1.0])
@@ -146,7 +147,7 @@ def twist_to_matrix(V: ArrayLike) -> np.ndarray:
     return out
 
 
-def matrix_to_twist(X: ArrayLike) -> np.ndarray:
+def matrix_to_twist(X: ArrayLike) -> FloatArray:
     """V = (v, ω) of a twist matrix [V] (the skew part of its rotation block is used).
 
     >>> matrix_to_twist(twist_to_matrix([1.0, 2.0, 3.0, 4.0, 5.0, 6.0]))
@@ -157,7 +158,7 @@ def matrix_to_twist(X: ArrayLike) -> np.ndarray:
     return np.concatenate((X[..., :3, 3], 0.5 * (S @ SKEW_MAP.T)), axis=-1)
 
 
-def se3_exp(V: ArrayLike) -> np.ndarray:
+def se3_exp(V: ArrayLike) -> FloatArray:
     """T = exp([V]) = [[exp([ω]x), J_l(ω) v], [0, 1]] for V = (v, ω).
 
     J_l(ω) = I + (1 - cos θ)/θ² [ω]x + (θ - sin θ)/θ³ [ω]x², θ = |ω|. (..., 6) -> (..., 4, 4).
@@ -171,7 +172,7 @@ def se3_exp(V: ArrayLike) -> np.ndarray:
     return _build(_to_rotmat(_exp(w)), r)
 
 
-def se3_log(T: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) -> np.ndarray:
+def se3_log(T: ArrayLike, *, check: bool = True, tol: float = ROT_TOL) -> FloatArray:
     """Twist V = (v, ω) with exp([V]) = T, |ω| in [0, π]: ω = log(C), v = J_l(ω)⁻¹ r.
 
     ``check``: NotOnManifoldError if the rotation block is not in SO(3). (..., 4, 4) -> (..., 6).

@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
-import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.spatial._common import SKEW_MAP
 
 __all__ = ["skew", "unskew"]
 
 
-def skew(v: ArrayLike) -> np.ndarray:
+def skew(v: ArrayLike) -> FloatArray:
     """Skew-symmetric matrix [v]x of v, so that [v]x w = v x w.
 
     [v]x = [[0, -v_z, v_y], [v_z, 0, -v_x], [-v_y, v_x, 0]]; (..., 3) -> (..., 3, 3).
@@ -25,7 +25,7 @@ def skew(v: ArrayLike) -> np.ndarray:
     return (v @ SKEW_MAP).reshape((*v.shape[:-1], 3, 3))
 
 
-def unskew(S: ArrayLike) -> np.ndarray:
+def unskew(S: ArrayLike) -> FloatArray:
     """Vector v of a skew-symmetric matrix, v = ([S]_{21}, [S]_{02}, [S]_{10}); inverse of skew.
 
     Uses the skew-symmetric part ½(S - S^T), so a slightly asymmetric S gives the

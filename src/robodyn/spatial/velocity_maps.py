@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.errors import ShapeError
 from robodyn.spatial._common import (
     _I3_FLAT,
@@ -102,7 +103,7 @@ def _map(chi: np.ndarray, p: str, body: bool, inverse: bool, tol: float) -> np.n
     return Ei
 
 
-def angular_velocity_map(chi: ArrayLike, parameterization: str, frame: str = "world") -> np.ndarray:
+def angular_velocity_map(chi: ArrayLike, parameterization: str, frame: str = "world") -> FloatArray:
     """E_R(χ_R) with ω = E_R χ̇_R (world frame, or body frame with ``frame="body"``).
 
     - Euler (e.g. ``"zyx"``, C = C_z(a0) C_y(a1) C_x(a2)): world columns e_z,
@@ -124,7 +125,7 @@ def angular_velocity_map(chi: ArrayLike, parameterization: str, frame: str = "wo
 
 def angular_velocity_map_inverse(
     chi: ArrayLike, parameterization: str, frame: str = "world", *, tol: float = SINGULAR_TOL
-) -> np.ndarray:
+) -> FloatArray:
     """E_R⁻¹(χ_R) with χ̇_R = E_R⁻¹ ω, so E_R E_R⁻¹ = I.
 
     ``"quat"``: ½ H(ξ)^T (4 x 3, gives the ξ̇ tangent to |ξ| = const); Euler angles: the
@@ -149,7 +150,7 @@ def angular_velocity_from_rotmat_rate(
     *,
     check: bool = True,
     tol: float = ROT_TOL,
-) -> np.ndarray:
+) -> FloatArray:
     """ω from a rotation matrix and its rate: [I_ω]x = Ċ C^T (world), [B_ω]x = C^T Ċ (body).
 
     The skew-symmetric part is taken, so a slightly inexact Ċ gives the nearest ω.
@@ -175,7 +176,7 @@ def _split(J, chi, parameterization: str, position: str, name: str, rows_analyti
 
 def analytic_to_geometric(
     J_A: ArrayLike, chi: ArrayLike, parameterization: str, position: str = "cartesian"
-) -> np.ndarray:
+) -> FloatArray:
     """Geometric Jacobian J_0 = E(χ) J_A with E = blockdiag(E_P(χ_P), E_R(χ_R)).
 
     ``J_A`` (..., 3 + n_R, n) maps q̇ to χ̇ = (χ̇_P, χ̇_R) (n_R = 3 or 4); ``chi`` (..., 3 + n_R)
@@ -200,7 +201,7 @@ def geometric_to_analytic(
     position: str = "cartesian",
     *,
     tol: float = SINGULAR_TOL,
-) -> np.ndarray:
+) -> FloatArray:
     """Analytic Jacobian J_A = E⁻¹(χ) J_0, E⁻¹ = blockdiag(E_P⁻¹, E_R⁻¹); the inverse of
     :func:`analytic_to_geometric`. ``J_0`` (..., 6, n) -> (..., 3 + n_R, n).
 

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from robodyn._checks import as_array
+from robodyn._typing import FloatArray
 from robodyn.errors import InputError, ShapeError
 from robodyn.model.model import Model
 
@@ -43,7 +44,7 @@ def _nonneg(x: float, name: str) -> float:
     return x
 
 
-def pinv(J: ArrayLike, rcond: float = 1e-10) -> np.ndarray:
+def pinv(J: ArrayLike, rcond: float = 1e-10) -> FloatArray:
     """Moore–Penrose pseudo-inverse J⁺ (..., n, m) by SVD: J⁺ = V Σ⁺ Uᵀ.
 
     Singular values below ``rcond`` · σ_max count as zero; J⁺ w* minimizes ‖w* − J q̇‖
@@ -57,7 +58,7 @@ def pinv(J: ArrayLike, rcond: float = 1e-10) -> np.ndarray:
     return np.linalg.pinv(_mat(J), rcond=rcond)
 
 
-def damped_pinv(J: ArrayLike, damping: float = 0.01) -> np.ndarray:
+def damped_pinv(J: ArrayLike, damping: float = 0.01) -> FloatArray:
     """Damped least-squares inverse J⁺_λ = Jᵀ (J Jᵀ + λ² I)⁻¹ = (Jᵀ J + λ² I)⁻¹ Jᵀ.
 
     The exercises' damped right (m ≤ n) / left (m > n) pseudo-inverse: both forms are the
@@ -81,7 +82,7 @@ def damped_pinv(J: ArrayLike, damping: float = 0.01) -> np.ndarray:
 
 
 def adaptive_damped_pinv(J: ArrayLike, threshold: float = 0.05,
-                         max_damping: float = 0.1) -> np.ndarray:
+                         max_damping: float = 0.1) -> FloatArray:
     """Damped inverse with singular-value-adaptive damping: J⁺ = Σ σ_i / (σ_i² + λ_i²) v_i u_iᵀ.
 
     λ_i² = λ_max² (1 − (σ_i / ε)²) for σ_i < ε (``threshold``), else 0: directions far
@@ -106,7 +107,7 @@ def adaptive_damped_pinv(J: ArrayLike, threshold: float = 0.05,
 
 
 def weighted_pinv(J: ArrayLike, W: ArrayLike | None = None, task_weight: ArrayLike | None = None,
-                  damping: float = 0.0) -> np.ndarray:
+                  damping: float = 0.0) -> FloatArray:
     """Weighted pseudo-inverse J⁺_W = W⁻¹ Jᵀ (J W⁻¹ Jᵀ)⁻¹ (full row rank), in general
     W^-½ (T^½ J W^-½)⁺ T^½.
 
@@ -145,7 +146,7 @@ def weighted_pinv(J: ArrayLike, W: ArrayLike | None = None, task_weight: ArrayLi
     return Wih @ inv @ Th
 
 
-def null_space_projector(J: ArrayLike, J_pinv: ArrayLike | None = None) -> np.ndarray:
+def null_space_projector(J: ArrayLike, J_pinv: ArrayLike | None = None) -> FloatArray:
     """N = I − J⁺ J (..., n, n): projects q̇₀ onto motions that leave J q̇ unchanged.
 
     ``J_pinv``: a precomputed pseudo-inverse (default: the Moore–Penrose one). Only the
@@ -163,7 +164,7 @@ def null_space_projector(J: ArrayLike, J_pinv: ArrayLike | None = None) -> np.nd
 
 
 def redundancy_resolution(J: ArrayLike, w: ArrayLike, dq0: ArrayLike,
-                          damping: float = 0.0) -> np.ndarray:
+                          damping: float = 0.0) -> FloatArray:
     """q̇ = J⁺ w* + N q̇₀, N = I − J⁺ J: the primary task J q̇ = w* and, in its null space,
     the secondary motion q̇₀ (e.g. :func:`joint_limit_gradient`,
     :func:`manipulability_gradient`). ``damping`` λ > 0 uses the damped inverse for
@@ -184,7 +185,7 @@ def redundancy_resolution(J: ArrayLike, w: ArrayLike, dq0: ArrayLike,
     return (Jd @ w[..., None])[..., 0] + (N @ dq0[..., None])[..., 0]
 
 
-def joint_limit_gradient(model: Model, q: ArrayLike, gain: float = 1.0) -> np.ndarray:
+def joint_limit_gradient(model: Model, q: ArrayLike, gain: float = 1.0) -> FloatArray:
     """q̇₀ = −k ∂H/∂q for H(q) = 1/(2n) Σ_i ((q_i − q̄_i) / (q_max,i − q_min,i))², the
     distance from the middle of the joint ranges (Liégeois). Joints without finite limits
     get 0. Shape (..., nv) for q (..., nq) (one-coordinate joints; floating bases give 0).
@@ -211,7 +212,7 @@ def joint_limit_gradient(model: Model, q: ArrayLike, gain: float = 1.0) -> np.nd
     return out
 
 
-def manipulability(J: ArrayLike) -> np.ndarray:
+def manipulability(J: ArrayLike) -> FloatArray:
     """Yoshikawa's manipulability w = √det(J Jᵀ) (...,): zero at singularities.
 
     >>> import numpy as np
@@ -224,7 +225,7 @@ def manipulability(J: ArrayLike) -> np.ndarray:
 
 
 def manipulability_gradient(model: Model, q: ArrayLike, frame: str | int, rows: str = "pose",
-                            gain: float = 1.0) -> np.ndarray:
+                            gain: float = 1.0) -> FloatArray:
     """q̇₀ = k ∂w/∂q (nv,) for the manipulability w(q) = √det(J Jᵀ) of ``frame``.
 
     ∂w/∂q_k = w · tr((J Jᵀ)⁻¹ (∂J/∂q_k) Jᵀ), with the exact ∂J/∂q_k = J̇ along the unit
