@@ -28,6 +28,7 @@ from robodyn.dynamics._spatial import (
     NOT_PD,
     OK,
     OPTS,
+    OVERFLOW,
     POPTS,
     USE_DAMPING,
     USE_FEXT,
@@ -35,6 +36,7 @@ from robodyn.dynamics._spatial import (
     WB,
     H,
     R,
+    bad,
     cross_force,
     cross_motion,
     force_to_parent,
@@ -458,7 +460,8 @@ def aba1(P, q, v, tau, qdd, mode):
     st = check_inputs(P, q, 0, v, 0, tau, 0, q, 0, mode)
     if st != OK:
         return st
-    return aba_state(P, P, int(P[3]), q, 0, v, 0, tau, 0, q, 0, qdd, 0, mode)
+    st = aba_state(P, P, int(P[3]), q, 0, v, 0, tau, 0, q, 0, qdd, 0, mode)
+    return OVERFLOW if st == OK and bad(qdd, 0, int(P[2])) else st
 
 
 @njit(**OPTS)

@@ -92,7 +92,11 @@ def raise_status(status: int, names: tuple[str, ...]) -> None:
     if status in (1, 2, 3, 4):
         raise NonFiniteError(f"{names[status - 1]} contains NaN or infinity")
     if status == 5:
-        raise NotOnManifoldError("q: a floating-base quaternion has zero norm")
+        raise NotOnManifoldError("q: a floating-base quaternion has zero norm, or entries so "
+                                 "large (≥ 1e150) that its norm overflows")
+    if status == 7:
+        raise NonFiniteError("the result overflowed: the inputs (v, a, tau) are too large "
+                             "for float64 arithmetic")
     if status == 6:
         raise InputError("the mass matrix is not positive definite at this configuration "
                          "(massless subtree without armature?)")

@@ -34,6 +34,7 @@ from robodyn.dynamics._spatial import (
     K_RZ,
     OK,
     OPTS,
+    OVERFLOW,
     POPTS,
     USE_A,
     USE_DAMPING,
@@ -366,7 +367,7 @@ def rnea1(P, q, v, a, tau, mode):
     if st != OK:
         return st
     rnea_state(P, P, int(P[3]), q, 0, v, 0, a, 0, q, 0, tau, 0, tau, -1, mode)
-    return OK
+    return OVERFLOW if bad(tau, 0, int(P[2])) else OK
 
 
 @njit(**OPTS)

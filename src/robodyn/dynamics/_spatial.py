@@ -49,7 +49,7 @@ POPTS = {**OPTS, "parallel": True}
 IOPTS = {**OPTS, "inline": "always"}
 
 # Status codes returned by the kernels (0 = fine); the wrappers turn them into errors.
-OK, BAD_Q, BAD_V, BAD_A, BAD_FEXT, BAD_QUAT, NOT_PD = 0, 1, 2, 3, 4, 5, 6
+OK, BAD_Q, BAD_V, BAD_A, BAD_FEXT, BAD_QUAT, NOT_PD, OVERFLOW = 0, 1, 2, 3, 4, 5, 6, 7
 
 # Mode bits understood by the kernels.
 USE_V, USE_A, USE_GRAVITY, USE_DAMPING, USE_FEXT, WORLD_OUT = 1, 2, 4, 8, 16, 32
@@ -124,14 +124,16 @@ def bad(x, o, n):
 
 @njit(**IOPTS)
 def bad_quat(P, q, qo):
-    """True if a free joint's quaternion in q[qo:] has (almost) zero norm."""
+    """True if a free joint's quaternion in q[qo:] has (almost) zero norm, or so large a norm
+    that |ξ|² overflows (entries ≥ ~1e150): normalizing it would give NaN."""
     if P[7] == 0.0:
         return False
     for i in range(int(P[0])):
         o = H + R * i
         if P[o] == K_FREE:
             k = qo + int(P[o + 3]) + 3
-            if q[k] ** 2 + q[k + 1] ** 2 + q[k + 2] ** 2 + q[k + 3] ** 2 < 1e-12:
+            n2 = q[k] ** 2 + q[k + 1] ** 2 + q[k + 2] ** 2 + q[k + 3] ** 2
+            if n2 < 1e-12 or n2 > 1e300:
                 return True
     return False
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from robodyn._checks import check_base_quaternions as _check_quat
 from robodyn._typing import ArrayLike, FloatArray
 from robodyn.dynamics import _aba as K
 from robodyn.dynamics import _aba_block as KB
@@ -65,13 +64,11 @@ def aba(model: Model, q: ArrayLike, v: ArrayLike, tau: ArrayLike, f_ext: ArrayLi
     if (f_ext is None and type(q) is _ND is type(v) is type(tau)
             and q.dtype is F8 is v.dtype is tau.dtype and q.shape == c.qs
             and v.shape == tau.shape == c.vs):
-        if c.quat:
-            _check_quat(c.quat, q)
         out = _empty(c.nv)
         st = _aba1(c.P, q, v, tau, out, mode)
         if st:
             _raise(st, _NAMES)
-        return _ovf(out)
+        return out
     items = [(_arr(q, "q", c.qs, c.quat), "q", c.qs), (_arr(v, "v", c.vs), "v", c.vs),
              (_arr(tau, "tau", c.vs), "tau", c.vs)]
     if f_ext is not None:

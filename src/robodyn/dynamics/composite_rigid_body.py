@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from robodyn._checks import check_base_quaternions as _check_quat
 from robodyn._typing import ArrayLike, FloatArray
 from robodyn.dynamics import _crba as K
 from robodyn.dynamics import _crba_block as KB
@@ -75,8 +74,6 @@ def mass_matrix(model: Model, q: ArrayLike) -> FloatArray:
     except (KeyError, AttributeError):
         c = _cache(model)
     if type(q) is _ND and q.dtype is F8 and q.shape == c.qs:
-        if c.quat:
-            _check_quat(c.quat, q)
         M = _empty(c.ms)
         st = _crba1(c.P, q, M)
         if st:
@@ -105,8 +102,6 @@ def inverse_mass_matrix(model: Model, q: ArrayLike) -> FloatArray:
     except (KeyError, AttributeError):
         c = _cache(model)
     if type(q) is _ND and q.dtype is F8 and q.shape == c.qs:
-        if c.quat:
-            _check_quat(c.quat, q)
         M = _empty(c.ms)
         st = _minv1(c.P, q, M)
         if st:

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from robodyn._checks import check_base_quaternions as _check_quat
 from robodyn._typing import ArrayLike, FloatArray
 from robodyn.dynamics import _blocks as KB
 from robodyn.dynamics import _rnea as K
@@ -126,13 +125,11 @@ def rnea(model: Model, q: ArrayLike, v: ArrayLike, a: ArrayLike, f_ext: ArrayLik
     if (f_ext is None and type(q) is _ND is type(v) is type(a)
             and q.dtype is F8 is v.dtype is a.dtype and q.shape == c.qs
             and v.shape == a.shape == c.vs):
-        if c.quat:
-            _check_quat(c.quat, q)
         tau = _empty(c.nv)
         st = _rnea1(c.P, q, v, a, tau, mode)
         if st:
             _raise(st, _NAMES)
-        return _ovf(tau)
+        return tau
     return _general(model, q, v, a, f_ext, mode)
 
 
@@ -150,8 +147,6 @@ def gravity_forces(model: Model, q: ArrayLike) -> FloatArray:
     except (KeyError, AttributeError):
         c = _cache(model)
     if type(q) is _ND and q.dtype is F8 and q.shape == c.qs:
-        if c.quat:
-            _check_quat(c.quat, q)
         tau = _empty(c.nv)
         st = _gravity1(c.P, q, tau)
         if st:
@@ -188,13 +183,11 @@ def coriolis_centrifugal(model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray
         c = _cache(model)
     if (type(q) is _ND is type(v) and q.dtype is F8 is v.dtype and q.shape == c.qs
             and v.shape == c.vs):
-        if c.quat:
-            _check_quat(c.quat, q)
         tau = _empty(c.nv)
         st = _rnea1(c.P, q, v, v, tau, USE_V)
         if st:
             _raise(st, _NAMES)
-        return _ovf(tau)
+        return tau
     return _general(model, q, v, None, None, USE_V)
 
 
@@ -213,13 +206,11 @@ def nonlinear_effects(model: Model, q: ArrayLike, v: ArrayLike) -> FloatArray:
         c = _cache(model)
     if (type(q) is _ND is type(v) and q.dtype is F8 is v.dtype and q.shape == c.qs
             and v.shape == c.vs):
-        if c.quat:
-            _check_quat(c.quat, q)
         tau = _empty(c.nv)
         st = _rnea1(c.P, q, v, v, tau, _NLE)
         if st:
             _raise(st, _NAMES)
-        return _ovf(tau)
+        return tau
     return _general(model, q, v, None, None, _NLE)
 
 

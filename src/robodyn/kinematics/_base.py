@@ -216,7 +216,8 @@ def raise_status(st: int, v_name: str = "v"):
     if st == 2:
         raise NonFiniteError(f"{v_name} contains NaN or infinity")
     if st == 3:
-        raise NotOnManifoldError("q: the floating-base quaternion is zero")
+        raise NotOnManifoldError("q: the floating-base quaternion is zero, or its entries are so "
+                                 "large (≥ 1e150) that its norm overflows")
     raise RuntimeError(f"kinematics kernel returned status {st}")  # pragma: no cover
 
 

@@ -130,7 +130,7 @@ def _pose(ints, floats, q, i, T):
         m23 += m20 * x + m21 * y + m22 * z
         w, x, y, z = q[k + 3], q[k + 4], q[k + 5], q[k + 6]
         nn = w * w + x * x + y * y + z * z
-        if nn < 1e-300:
+        if nn < 1e-300 or nn > 1e300:  # zero, or |ξ|² overflows
             ok = False
             nn = 1.0
         s = 2.0 / nn
@@ -679,7 +679,7 @@ def _record(kind, sg, rot, a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, 
         b2 += a20 * q0 + a21 * q1 + a22 * q2
         w, x, y, z = q3, q4, q5, q6
         nn = w * w + x * x + y * y + z * z
-        if nn < 1e-300:
+        if nn < 1e-300 or nn > 1e300:  # zero, or |ξ|² overflows
             ok = False
             nn = 1.0
         s = 2.0 / nn

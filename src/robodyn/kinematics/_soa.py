@@ -163,7 +163,7 @@ def _step(kind, p, o, QS, s0, cb, W, QOK):
         for b in range(U(cb)):
             k = k0 + b
             w, x, y, z = QS[k + R3], QS[k + R4], QS[k + R5], QS[k + R6]
-            if w * w + x * x + y * y + z * z < 1e-300:
+            if not 1e-300 <= w * w + x * x + y * y + z * z <= 1e300:
                 QOK[b] = 0
 
 

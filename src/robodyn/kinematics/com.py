@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from robodyn._checks import check_base_quaternions
 from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import ModelError
 from robodyn.kinematics._base import D, K, ModelCache, batch_q, cache, is_q, raise_status
@@ -33,8 +32,6 @@ def _com(model: Model, q, want_j: bool):
         raise ModelError(f"model {model.name!r} has no mass: its centre of mass is undefined")
     nj = c.nv if want_j else 0
     if is_q(q, c.qshape):
-        if c.quat:
-            check_base_quaternions(c.quat, q)
         com = np.empty(3)
         J = np.empty((3, nj))
         st = K.com(c.ints, c.floats, q, com, J, want_j)

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from robodyn._checks import check_base_quaternions
 from robodyn._typing import ArrayLike, FloatArray
 from robodyn.kinematics._base import (
     _KEY,
@@ -147,8 +146,6 @@ def forward_kinematics(model: Model, q: ArrayLike, out: np.ndarray | None = None
     except (KeyError, AttributeError):
         c = cache(model)
     if type(q) is ND and q.shape == c.qshape and q.dtype is F64:
-        if c.quat:
-            check_base_quaternions(c.quat, q)
         T = _empty(c.fkshape) if out is None else check_out(out, c.fkshape)
         st = _fk(c.fkplan, q, T)
         if st:
@@ -196,8 +193,6 @@ def frame_pose(model: Model, q: ArrayLike, frame: str | int,
         except (KeyError, TypeError):
             p = c.plan(frame)
     if type(q) is ND and q.shape == c.qshape and q.dtype is F64:
-        if c.quat:
-            check_base_quaternions(c.quat, q)
         res = _empty(_S44) if out is None else check_out(out, _S44)
         st = _pose(p, q, res)
         if st:

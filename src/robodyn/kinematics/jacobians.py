@@ -33,7 +33,6 @@ from __future__ import annotations
 import numpy as np
 
 from robodyn import spatial
-from robodyn._checks import check_base_quaternions
 from robodyn._typing import ArrayLike, FloatArray
 from robodyn.errors import InputError
 from robodyn.kinematics._base import (
@@ -114,8 +113,6 @@ def frame_jacobian(model: Model, q: ArrayLike, frame: str | int, reference: str 
         p = c.point_plan(frame, point)
     r = 0 if reference == "world_aligned" else ref_code(reference)
     if type(q) is ND and q.shape == c.qshape and q.dtype is F64:
-        if c.quat:
-            check_base_quaternions(c.quat, q)
         res = _empty(c.jshape) if out is None else check_out(out, c.jshape)
         st = _jac(p, q, r, res)
         if st:
@@ -274,8 +271,6 @@ def frame_acceleration_bias(model: Model, q: ArrayLike, v: ArrayLike, frame: str
     fs = _spec(c, frame, point)
     r = ref_code(reference)
     if is_q(q, c.qshape) and is_q(v, c.vshape):
-        if c.quat:
-            check_base_quaternions(c.quat, q)
         out = np.empty(6)
         st = K.frame_bias(c.ints, c.floats, fs, q, v, r, out, c.ws)
         if st:
