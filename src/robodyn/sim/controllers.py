@@ -194,7 +194,8 @@ def gain_stability(system: RobotSystem,
     2a + b ≤ 4; RK4 (exact for the held input: also the adaptive methods) a ≤ 2 and
     b ≤ 2a; implicitfast b ≤ 4 + 2a. Returns one dict per failing joint (name, index,
     M_ii, a, b, radius, dt_max: the largest stable step without a controller rate), worst
-    first; [] when all are stable, the controller declares no joint gains, or the system
+    first (``joint``: the 1-based place in ``model.joint_names``, ``index``: the dof);
+    [] when all are stable, the controller declares no joint gains, or the system
     has hard contacts (whose constraint changes the joints' effective inertia).
     """
     from robodyn.sim.integrators import get_integrator
@@ -242,7 +243,10 @@ def gain_stability(system: RobotSystem,
                 lo, hi = (mid, hi) if r[0] <= 1.0 + 1e-9 else (lo, mid)
             dt_max = lo
         dof = int(act[i])
-        out.append({"index": dof, "name": _dof_name(model, dof), "M_ii": float(m[i]),
+        name = _dof_name(model, dof)
+        names = list(model.joint_names)
+        out.append({"index": dof, "name": name, "M_ii": float(m[i]),
+                    "joint": names.index(name) + 1 if name in names else dof + 1,
                     "kp": float(kp[i]), "kd": float(kd[i]), "a": float(kd[i] * h / m[i]),
                     "b": float(kp[i] * h * h / m[i]), "radius": float(rho[i]), "h": h,
                     "dt_max": dt_max})
@@ -270,8 +274,9 @@ def warn_unstable_gains(system, controller, dt: float, integrator="rk4", x0=None
         f"the controller's period 1/rate (steps of {bad[0]['h'] * 1e3:.3g} ms)"
     lines = []
     for r in bad:
-        j = r["index"] + 1
-        lines.append(f"joint {j} ({r['name']}): M_{j}{j} = {r['M_ii']:.3g} kg m² at x0, "
+        j, k = r["joint"], r["index"] + 1
+        sub = f"{k}{k}" if k < 10 else f"{k},{k}"
+        lines.append(f"joint {j} ({r['name']}): M_{sub} = {r['M_ii']:.3g} kg m² at x0, "
                      f"K_p = {r['kp']:.3g}, K_d = {r['kd']:.3g}: K_d·h/M_ii = {r['a']:.3g}, "
                      f"K_p·h²/M_ii = {r['b']:.3g} (step map radius {r['radius']:.3g} > 1)")
     fix = []
