@@ -263,7 +263,12 @@ def _dof_name(model, dof: int) -> str:
 
 def warn_unstable_gains(system, controller, dt: float, integrator="rk4", x0=None) -> None:
     """Issue a :class:`StiffGainWarning` naming the joints :func:`gain_stability` finds."""
-    bad = gain_stability(system, controller, dt, integrator, x0)
+    from robodyn.errors import RobodynError
+
+    try:  # a check that cannot run (a state M(q) refuses) never stops a simulation
+        bad = gain_stability(system, controller, dt, integrator, x0)
+    except (RobodynError, ValueError, np.linalg.LinAlgError):
+        return
     if not bad:
         return
     from robodyn.sim.integrators import get_integrator
