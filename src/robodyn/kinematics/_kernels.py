@@ -81,19 +81,41 @@ def chain_poses(mi, ws, fr, q, want_s):
 
 @njit(**OPTS)
 def frame_pose(d, fr, q, out):
-    """world_T_frame (4 × 4) → out: T_IB T_BF along the frame's chain only."""
-    mi = ws = d
-    st = chain_poses(mi, ws, fr, q, False)
+    """world_T_frame (4 × 4) → out: T_IB T_BF along the frame's chain only, the running
+    pose C_Ii, I_r_Ii kept in registers (no world pose is stored)."""
+    ws = d
+    st = joint_transforms(ws, q, False, int(ws[fr, FS_ROW]))
     if st != OK:
         return st
-    b = int(ws[fr, FS_ROW])
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    r0 = r1 = r2 = 0.0
+    i = int(ws[0, W_NEXT])
+    while i > 0:  # C_Ii = C_Iλ C_λi, I_r_Ii = I_r_Iλ + C_Iλ λ_r_λi
+        p0, p1, p2 = ws[i, W_P], ws[i, W_P + 1], ws[i, W_P + 2]
+        r0 = r0 + m00 * p0 + m01 * p1 + m02 * p2
+        r1 = r1 + m10 * p0 + m11 * p1 + m12 * p2
+        r2 = r2 + m20 * p0 + m21 * p1 + m22 * p2
+        x00, x01, x02 = ws[i, W_C], ws[i, W_C + 1], ws[i, W_C + 2]
+        x10, x11, x12 = ws[i, W_C + 3], ws[i, W_C + 4], ws[i, W_C + 5]
+        x20, x21, x22 = ws[i, W_C + 6], ws[i, W_C + 7], ws[i, W_C + 8]
+        m00, m01, m02 = (m00 * x00 + m01 * x10 + m02 * x20, m00 * x01 + m01 * x11 + m02 * x21,
+                         m00 * x02 + m01 * x12 + m02 * x22)
+        m10, m11, m12 = (m10 * x00 + m11 * x10 + m12 * x20, m10 * x01 + m11 * x11 + m12 * x21,
+                         m10 * x02 + m11 * x12 + m12 * x22)
+        m20, m21, m22 = (m20 * x00 + m21 * x10 + m22 * x20, m20 * x01 + m21 * x11 + m22 * x21,
+                         m20 * x02 + m21 * x12 + m22 * x22)
+        i = int(ws[i, W_NEXT])
     for r in range(3):
-        a0, a1, a2 = ws[b, W_RW + 3 * r], ws[b, W_RW + 3 * r + 1], ws[b, W_RW + 3 * r + 2]
+        if r == 0:
+            a0, a1, a2, t = m00, m01, m02, r0
+        elif r == 1:
+            a0, a1, a2, t = m10, m11, m12, r1
+        else:
+            a0, a1, a2, t = m20, m21, m22, r2
         for c in range(3):
             out[r, c] = (a0 * ws[fr, FS_C + c] + a1 * ws[fr, FS_C + 3 + c]
                          + a2 * ws[fr, FS_C + 6 + c])
-        out[r, 3] = (ws[b, W_PW + r] + a0 * ws[fr, FS_R] + a1 * ws[fr, FS_R + 1]
-                     + a2 * ws[fr, FS_R + 2])
+        out[r, 3] = t + a0 * ws[fr, FS_R] + a1 * ws[fr, FS_R + 1] + a2 * ws[fr, FS_R + 2]
         out[3, r] = 0.0
     out[3, 3] = 1.0
     return OK
