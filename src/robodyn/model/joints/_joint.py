@@ -286,21 +286,21 @@ def st_mul(mi, ws, i, fc, tau):
 @njit(**OPTS)
 def joint_transforms(d, q, want_s, b):
     """``jcalc`` of every body (b < 0) or of the chain of body row b (b = 0: none), root
-    first, linked through ``W_NEXT`` (d[0, W_NEXT]: the chain's first row, 0 ends it), d
-    the model array: the one place the kernels compute joint quantities (``jcalc`` is
-    inlined here only). A plain call that takes two arrays (each costs reference counting)."""
-    if b < 0:
-        for i in range(1, int(d[0, D_NR])):
-            st = jcalc(d, d, i, q, d, want_s)
-            if st != OK:
-                return st
-        return OK
+    first, linked through ``W_NEXT`` (d[0, W_NEXT]: the first row, 0 ends the list), d the
+    model array: the one place the kernels compute joint quantities (``jcalc`` is inlined
+    here only, at one call site). A plain call that takes two arrays (each array a call
+    takes costs reference counting)."""
     nxt = 0
-    i = b
-    while i > 0:
-        d[i, W_NEXT] = nxt
-        nxt = i
-        i = int(d[i, D_I + I_PARENT])
+    if b < 0:  # every body, in row order
+        for i in range(int(d[0, D_NR]) - 1, 0, -1):
+            d[i, W_NEXT] = nxt
+            nxt = i
+    else:  # the chain: ancestors first
+        i = b
+        while i > 0:
+            d[i, W_NEXT] = nxt
+            nxt = i
+            i = int(d[i, D_I + I_PARENT])
     d[0, W_NEXT] = nxt
     i = nxt
     while i > 0:
