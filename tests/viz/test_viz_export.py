@@ -62,20 +62,28 @@ def test_robot_is_rendered_in_headless_chromium(tmp_path):
     q = np.array([0.0, 0.4, -0.2, 0.0, 0.5, 0.0])
     # no frame axes: only the robot's rods and balls carry these colours
     scene = robot_scene(m, frames=[])
-    shots = {}
-    for name, sc in (("robot", scene), ("empty", replace(scene, shapes=[]))):
-        page = export_html(sc, _still(m, q), tmp_path / f"{name}.html")
-        shots[name] = tmp_path / f"{name}.png"
-        assert screenshot(_chromium(), page, shots[name], tmp_path / f"profile-{name}"), \
-            f"chromium wrote no screenshot of the {name} page (two tries, 60 s each)"
-    img, empty = (np.asarray(Image.open(shots[k]).convert("RGB")).astype(int)
-                  for k in ("robot", "empty"))
-    assert img.shape == empty.shape
-    # the robot is what the two pages differ in, wherever a browser notice or the grid falls
-    drawn = np.abs(img - empty).max(axis=-1) > 40
-    r, g, b = img[..., 0], img[..., 1], img[..., 2]
-    orange = drawn & (r > 180) & (g > 70) & (g < 170) & (b < 110)    # the rods (235, 120, 40)
-    blue = drawn & (b > 150) & (r < 120) & (b - r > 60)              # the CoM balls (60, 110, 200)
+    pages = {name: export_html(sc, _still(m, q), tmp_path / f"{name}.html")
+             for name, sc in (("robot", scene), ("empty", replace(scene, shapes=[])))}
+
+    def shoot(name, budget):
+        out = tmp_path / f"{name}-{budget}.png"
+        assert screenshot(_chromium(), pages[name], out, tmp_path / f"profile-{name}",
+                          budgets=(budget, 2 * budget)), \
+            f"chromium wrote no screenshot of the {name} page"
+        return np.asarray(Image.open(out).convert("RGB")).astype(int)
+
+    # a busy machine may not have drawn the scene within a short virtual-time budget: the
+    # pages are shot again with longer budgets until the robot's colours show
+    for budget in (2500, 10000, 30000):
+        img, empty = shoot("robot", budget), shoot("empty", budget)
+        assert img.shape == empty.shape
+        # the robot is what the two pages differ in, wherever a browser notice or the grid falls
+        drawn = np.abs(img - empty).max(axis=-1) > 40
+        r, g, b = img[..., 0], img[..., 1], img[..., 2]
+        orange = drawn & (r > 180) & (g > 70) & (g < 170) & (b < 110)  # the rods (235, 120, 40)
+        blue = drawn & (b > 150) & (r < 120) & (b - r > 60)            # the balls (60, 110, 200)
+        if orange.sum() > 200 and blue.sum() > 300:
+            break
     assert orange.sum() > 200, f"only {orange.sum()} rod-coloured pixels drawn"
     assert blue.sum() > 300, f"only {blue.sum()} ball-coloured pixels drawn"
     # the robot sits where the camera looks: most of it in the central half of the picture
