@@ -12,7 +12,7 @@ on F's chain (S_k = (s_lin, s_ang) in j's coordinates),
 
 A frame is a row fr of the model array d (``layout.model_array``): its body's row
 ``FS_ROW`` and placement ``FS_C``, ``FS_R``; the chain (the body's ancestors, root first)
-is walked through the parents and linked through ``W_NEXT`` by the joint pass. Kernels
+is walked through the parents and listed in the ``W_NEXT`` column by the joint pass. Kernels
 return a status (``OK``, ``BAD_KIND``).
 """
 
@@ -68,14 +68,12 @@ def forward_kinematics(d, q):
 @njit(**IOPTS)
 def chain_poses(mi, ws, fr, q, want_s):
     """X_λi, world poses (and S_i if ``want_s``) of the bodies on the chain of the frame at
-    row fr of the model array ws, root first (linked through ``W_NEXT``)."""
+    row fr of the model array ws, root first (listed in the ``W_NEXT`` column)."""
     st = joint_transforms(ws, q, want_s, int(ws[fr, FS_ROW]))
     if st != OK:
         return st
-    i = int(ws[0, W_NEXT])
-    while i > 0:
-        world_pose(mi, ws, i)
-        i = int(ws[i, W_NEXT])
+    for k in range(1, int(ws[0, W_NEXT]) + 1):
+        world_pose(mi, ws, int(ws[k, W_NEXT]))
     return OK
 
 
@@ -89,8 +87,8 @@ def frame_pose(d, fr, q, out):
         return st
     m00, m01, m02, m10, m11, m12, m20, m21, m22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     r0 = r1 = r2 = 0.0
-    i = int(ws[0, W_NEXT])
-    while i > 0:  # C_Ii = C_Iλ C_λi, I_r_Ii = I_r_Iλ + C_Iλ λ_r_λi
+    for k in range(1, int(ws[0, W_NEXT]) + 1):  # C_Ii = C_Iλ C_λi, I_r_Ii = I_r_Iλ + C_Iλ λ_r_λi
+        i = int(ws[k, W_NEXT])
         p0, p1, p2 = ws[i, W_P], ws[i, W_P + 1], ws[i, W_P + 2]
         r0 = r0 + m00 * p0 + m01 * p1 + m02 * p2
         r1 = r1 + m10 * p0 + m11 * p1 + m12 * p2
@@ -104,7 +102,6 @@ def frame_pose(d, fr, q, out):
                          m10 * x02 + m11 * x12 + m12 * x22)
         m20, m21, m22 = (m20 * x00 + m21 * x10 + m22 * x20, m20 * x01 + m21 * x11 + m22 * x21,
                          m20 * x02 + m21 * x12 + m22 * x22)
-        i = int(ws[i, W_NEXT])
     for r in range(3):
         if r == 0:
             a0, a1, a2, t = m00, m01, m02, r0
@@ -138,8 +135,8 @@ def frame_jacobian(d, fr, q, J):
     for r in range(6):
         for c in range(J.shape[1]):
             J[r, c] = 0.0
-    i = int(ws[0, W_NEXT])
-    while i > 0:
+    for m in range(1, int(ws[0, W_NEXT]) + 1):
+        i = int(ws[m, W_NEXT])
         d0, d1, d2 = f0 - ws[i, W_PW], f1 - ws[i, W_PW + 1], f2 - ws[i, W_PW + 2]
         iv = int(mi[i, D_I + I_IV])
         for k in range(int(mi[i, D_I + I_NV])):
@@ -159,5 +156,4 @@ def frame_jacobian(d, fr, q, J):
             J[3, c] = w0
             J[4, c] = w1
             J[5, c] = w2
-        i = int(ws[i, W_NEXT])
     return OK

@@ -286,28 +286,30 @@ def st_mul(mi, ws, i, fc, tau):
 @njit(**OPTS)
 def joint_transforms(d, q, want_s, b):
     """``jcalc`` of every body (b < 0) or of the chain of body row b (b = 0: none), root
-    first, linked through ``W_NEXT`` (d[0, W_NEXT]: the first row, 0 ends the list), d the
-    model array: the one place the kernels compute joint quantities (``jcalc`` is inlined
-    here only, at one call site). A plain call that takes two arrays (each array a call
-    takes costs reference counting)."""
-    nxt = 0
-    if b < 0:  # every body, in row order
-        for i in range(int(d[0, D_NR]) - 1, 0, -1):
-            d[i, W_NEXT] = nxt
-            nxt = i
-    else:  # the chain: ancestors first
+    first, the chain listed in the ``W_NEXT`` column (d[0, W_NEXT] = n, d[k, W_NEXT] = the
+    k-th row, k = 1 … n: no dependent loads), d the model array: the one place the kernels
+    compute joint quantities (``jcalc`` is inlined here only, at one call site). A plain
+    call that takes two arrays (each array a call takes costs reference counting)."""
+    if b < 0:
+        n = int(d[0, D_NR]) - 1
+    else:
+        n = 0
         i = b
         while i > 0:
-            d[i, W_NEXT] = nxt
-            nxt = i
+            n += 1
             i = int(d[i, D_I + I_PARENT])
-    d[0, W_NEXT] = nxt
-    i = nxt
-    while i > 0:
+        k = n
+        i = b
+        while i > 0:
+            d[k, W_NEXT] = i
+            k -= 1
+            i = int(d[i, D_I + I_PARENT])
+    d[0, W_NEXT] = n
+    for k in range(1, n + 1):
+        i = k if b < 0 else int(d[k, W_NEXT])
         st = jcalc(d, d, i, q, d, want_s)
         if st != OK:
             return st
-        i = int(d[i, W_NEXT])
     return OK
 
 

@@ -98,7 +98,7 @@ W_UU = W0 + 198  # 6: u = τ − Sᵀ p_A
 W_VJ = W0 + 204  # 6: S q̇
 W_TMP = W0 + 210  # 36: scratch
 W_TMP2 = W0 + 246  # 9: scratch
-W_NEXT = W0 + 255  # the next row of a frame's chain, root first (0 ends it; row 0: the first)
+W_NEXT = W0 + 255  # a chain's rows, root first: row 0 holds n, row k the k-th (k = 1 … n)
 NW = W0 + 256  # the row width of a workspace
 
 # -- the model array d: what the single-state kernels take (3 arrays for a frame pose) -------
