@@ -32,7 +32,9 @@ nav:
   - "Seeing it":
       - "Plots and 3D viewer": viewer.md
   - Benchmarks: benchmarks.md
+  - Robustness: robustness.md
   - Architecture: architecture.md
+  - "The joint interface": joints.md
   - "API reference":
       - api/index.md
       - api/spatial.md
