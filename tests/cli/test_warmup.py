@@ -73,3 +73,44 @@ def test_cold_chapters_lists_every_chapter_of_an_empty_cache(tmp_path, monkeypat
         from robodyn.cli.warmup import warm_up
 
         warm_up(["nosuch"])
+
+
+def test_compile_clock_counts_a_compilation_once():
+    import numba
+
+    from robodyn.cli._clock import compile_clock
+
+    @numba.njit
+    def inner(x):
+        return x + 1.0
+
+    @numba.njit
+    def outer(x):
+        return inner(x) * 2.0
+
+    with compile_clock() as c:
+        assert outer(1.0) == 4.0
+    first = c.seconds
+    assert first > 0.0
+    with compile_clock() as c:
+        outer(2.0)  # compiled already: nothing to count
+    assert c.seconds == 0.0
+    assert c._depth == 0 and first < 60.0
+
+
+def test_simulate_prints_rates_without_compilation(tmp_path):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "PYTHONPATH": SRC,
+           "MPLBACKEND": "Agg"}
+    cmd = [sys.executable, "-m", "robodyn.cli.main", "simulate", "pendulum", "--duration", "1"]
+    runs = []
+    for _ in range(2):
+        res = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
+        assert res.returncode == 0, res.stderr[-2000:]
+        m = re.search(r"samples, ([\d.]+) s wall \(([\d.]+)× real time(; plus ([\d.]+) s "
+                      r"compiling)?", res.stdout)
+        assert m, res.stdout
+        runs.append((float(m.group(1)), m.group(4)))
+    (cold, compiled), (warm, again) = runs
+    assert compiled is not None and float(compiled) > 1.0  # the first run compiled, and says so
+    assert again is None                                    # the second loaded the cache
+    assert cold <= 2.0 * warm + 0.5, (cold, warm)           # its rate is the work's alone

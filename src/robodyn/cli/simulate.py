@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from robodyn.cli._clock import compile_clock
 from robodyn.errors import InputError
 
 __all__ = ["SCENARIOS", "Result", "Scenario", "add_parser", "run_scenario"]
@@ -218,11 +219,16 @@ def run_scenario(name: str, duration: float | None = None, dt: float | None = No
         _require_viser("view=True")  # before the simulation, not after it
     echo(f"{sc.name}: {sc.title}")
     echo(f"  duration {duration:g} s, dt {dt:g} s")
-    t0 = time.perf_counter()
-    res = sc.run(duration, dt)
-    wall = time.perf_counter() - t0
+    with compile_clock() as compiling:
+        t0 = time.perf_counter()
+        res = sc.run(duration, dt)
+        wall = time.perf_counter() - t0
     tr = res.trajectory
-    echo(f"  {len(tr)} samples, {wall:.2f} s wall ({duration / wall:.3g}× real time)")
+    spent = min(compiling.seconds, wall)
+    run = max(wall - spent, 1e-9)
+    note = (f"; plus {spent:.1f} s compiling kernels once, cached for later runs"
+            if spent >= 0.5 else "")
+    echo(f"  {len(tr)} samples, {run:.2f} s wall ({duration / run:.3g}× real time{note})")
     width = max(len(lbl) for lbl, _ in res.numbers)
     for label, value in res.numbers:
         echo(f"  {label:<{width}}  {value}")
