@@ -13,20 +13,6 @@ from robodyn import spatial as sp
 from robodyn.errors import InputError, NonFiniteError, NotOnManifoldError, ShapeError
 
 
-@pytest.fixture(scope="module")
-def irb():
-    return rd.models.irb120()
-
-
-@pytest.fixture(scope="module")
-def floating():
-    b = rd.ModelBuilder("box")
-    b.add_body("base", joint="free", inertia=rd.Inertia.cuboid(2.0, (0.3, 0.2, 0.1)))
-    b.add_body("arm", parent="base", joint="revolute", axis="y", xyz=(0.2, 0, 0),
-               inertia=rd.Inertia.from_diag(0.5, com=(0.1, 0, 0), diag=(1e-3, 1e-3, 1e-3)))
-    return b.build()
-
-
 # -- finding 5: out buffers of the wrong dtype ------------------------------------------------
 @pytest.mark.parametrize("q", [[0.1] * 6, (0.1,) * 6, np.ones(6, dtype=int)])
 def test_frame_pose_refuses_int_out_for_any_q(irb, q):

@@ -111,20 +111,6 @@ def _assert_rotation(C):
         assert np.abs(G - np.eye(3)).max() < 1e-6
 
 
-@pytest.fixture(scope="module")
-def irb():
-    return rd.models.irb120()
-
-
-@pytest.fixture(scope="module")
-def floating():
-    b = rd.ModelBuilder("box")
-    b.add_body("base", joint="free", inertia=rd.Inertia.cuboid(2.0, (0.3, 0.2, 0.1)))
-    b.add_body("arm", parent="base", joint="revolute", axis="y", xyz=(0.2, 0, 0),
-               inertia=rd.Inertia.from_diag(0.5, com=(0.1, 0, 0), diag=(1e-3, 1e-3, 1e-3)))
-    return b.build()
-
-
 _ROT = {"rotvec_to_rotmat": (sp.rotvec_to_rotmat, (3,)), "quat_to_rotmat": (sp.quat_to_rotmat,
         (4,)), "rotz": (sp.rotz, ()), "euler_zyx_to_rotmat": (sp.euler_to_rotmat, (3,))}
 _OTHER = {"skew": (sp.skew, (3,)), "rotvec_to_quat": (sp.rotvec_to_quat, (3,)),
