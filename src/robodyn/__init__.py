@@ -179,7 +179,8 @@ def _lazy_getattr(name: str) -> Any:
         val = getattr(importlib.import_module(_LAZY_FROM[name]), name)
         globals()[name] = val
         return val
-    if name.startswith("__"):
+    if name.startswith("_"):  # no public name is private: `from robodyn import _submodule`
+        # asks here first, and must not import the heavy layers (≈ 1.3 s) to be told no
         raise AttributeError(f"module 'robodyn' has no attribute {name!r}")
     failed: ImportError | None = None
     for modname in _LAZY_ALL_OF:

@@ -147,3 +147,21 @@ def test_mypy_sees_ndarray_results_in_a_user_script(tmp_path):
     errors = [ln for ln in out.splitlines() if ": error:" in ln]
     assert len(errors) == 1 and 'has no attribute "rneaa"' in errors[0], out
     assert "user.py:11:" in errors[0], out  # rd.rnea, rd.frame_pose, rd.models are known
+
+
+SRC_DIR = os.path.dirname(os.path.dirname(os.path.abspath(importlib.util.find_spec(
+    "robodyn").origin)))
+
+
+def test_private_names_do_not_import_the_heavy_layers():
+    """`from robodyn import _submodule` asks the lazy __getattr__ first; it must say no
+    without importing kinematics, dynamics and control."""
+    code = ("import sys, robodyn\n"
+            "assert not hasattr(robodyn, '_no_such_thing')\n"
+            "from robodyn import _numba_cache\n"
+            "print(sorted(m for m in ('robodyn.kinematics', 'robodyn.dynamics', "
+            "'robodyn.control') if m in sys.modules))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300, env={**os.environ, "PYTHONPATH": SRC_DIR})
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert res.stdout.strip() == "[]"
